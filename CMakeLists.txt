@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.22)
+project(lamina VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(LAMINA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(LAMINA_TESTS "Build the test suite" ON)
+option(LAMINA_BENCH "Build the benchmarks" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(TBB REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Threads REQUIRED)
+find_package(CGAL REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+if(LAMINA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The git hash goes into every manifest.json; computed at configure time.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE LAMINA_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT LAMINA_GIT_HASH)
+  set(LAMINA_GIT_HASH "unknown")
+endif()
+
+# One static library per folder of src/lamina, so a folder builds and tests on its own.
+function(lamina_module name)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/lamina/${name}/*.cpp)
+  add_library(lamina_${name} STATIC ${srcs})
+  target_include_directories(lamina_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src)
+  target_link_libraries(lamina_${name} PUBLIC Eigen3::Eigen ${ARGN})
+endfunction()
+
+lamina_module(core nlohmann_json::nlohmann_json TBB::tbb)
+target_compile_definitions(lamina_core PRIVATE LAMINA_VERSION="${PROJECT_VERSION}"
+                                               LAMINA_GIT_HASH="${LAMINA_GIT_HASH}")
+lamina_module(geometry lamina_core)
+target_link_libraries(lamina_geometry PRIVATE CGAL::CGAL)
+lamina_module(mesh lamina_geometry)
+lamina_module(scene lamina_core nlohmann_json::nlohmann_json)
+lamina_module(physics lamina_mesh TBB::tbb)
+lamina_module(io lamina_mesh lamina_scene PNG::PNG)
+lamina_module(sim lamina_physics lamina_scene lamina_io spdlog::spdlog fmt::fmt)
+lamina_module(render lamina_io PNG::PNG TBB::tbb)
+
+add_library(lamina INTERFACE)
+target_link_libraries(lamina INTERFACE lamina_sim lamina_render)
+
+add_executable(lamina_cli app/lamina.cpp)
+set_target_properties(lamina_cli PROPERTIES OUTPUT_NAME lamina)
+target_link_libraries(lamina_cli PRIVATE lamina CLI11::CLI11 spdlog::spdlog)
+
+if(LAMINA_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LAMINA_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,63 @@
+#pragma once
+/// The material-space constrained Delaunay triangulation (DESIGN §4, §5.4). CGAL lives only
+/// in triangulation.cpp; this header shows plain types.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "lamina/core/types.hpp"
+#include "lamina/mesh/material_mesh.hpp"
+
+namespace lamina {
+
+/// The region to mesh: a simple CCW outline, holes inside it, and notches (pre-cut
+/// segments, cut in every layer) that may start on the outline.
+struct Domain {
+  std::vector<Vec2> outline;
+  std::vector<std::vector<Vec2>> holes;
+  std::vector<std::array<Vec2, 2>> notches;
+};
+
+/// A sizing field: the wanted edge length (metres) at a material point.
+using SizingField = std::function<double(const Vec2&)>;
+
+struct RefineOptions {
+  double max_edge = 0.04;       ///< no edge longer than this anywhere
+  double shape_bound_b = 0.125;  ///< sin² of the minimum angle (0.125 ⇔ r/l ≤ √2 ⇔ 20.7°)
+};
+
+class Triangulation {
+ public:
+  /// Inserts the outline, holes and notches as constraints. The mesh has no Steiner points
+  /// until refine() is called. Stable ids start at 0 in insertion order.
+  Triangulation(const Domain& domain, int num_layers);
+  ~Triangulation();
+  Triangulation(Triangulation&&) noexcept;
+  Triangulation& operator=(Triangulation&&) noexcept;
+  Triangulation(const Triangulation&) = delete;
+  Triangulation& operator=(const Triangulation&) = delete;
+
+  /// Delaunay refinement with the √2 quality bound and triangles no larger than
+  /// min(max_edge, h(centroid)). Existing vertices stay; constrained edges may be split and
+  /// their sub-edges inherit their layer marks.
+  void refine(const RefineOptions& options, const SizingField& h = {});
+
+  /// Inserts the segment a–b as a constraint cut in the layers of `layer_mask` (a crack).
+  /// The endpoints snap to existing vertices closer than `snap_distance`.
+  void insert_cut(const Vec2& a, const Vec2& b, std::uint32_t layer_mask, double snap_distance);
+
+  /// The current mesh: in-domain faces CCW, vertices that touch them, constrained edges with
+  /// their marks. Vertex rows are ordered by stable id, faces canonically, so two
+  /// triangulations built the same way extract to identical arrays.
+  MaterialMesh extract() const;
+
+  int num_layers() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lamina

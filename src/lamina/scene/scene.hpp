@@ -1,0 +1,185 @@
+#pragma once
+/// The resolved scene: every field of the scene file (DESIGN §6.2) with its default filled
+/// in and validated. Units are SI; angles given in degrees in the file stay in degrees here.
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lamina/core/types.hpp"
+
+namespace lamina {
+
+/// A scalar field over material space: a greyscale PNG stretched over `size` metres, or
+/// seeded value noise. Sampling gives 1 on average (image grey 0.5 ⇒ ×1).
+struct Texture {
+  enum class Kind { None, Image, Noise };
+  Kind kind = Kind::None;
+  std::string image;          ///< absolute path once resolved
+  Vec2 size{1.0, 1.0};        ///< metres covered by the image
+  double noise_scale = 0.05;  ///< metres per noise cell
+  double noise_amplitude = 0.0;
+};
+
+/// Paper Eq. 4: stress is scaled along a fibre direction before the fracture test.
+struct Anisotropy {
+  double fibre_angle_deg = 0.0;  ///< fibre direction in material space, from +u towards +v
+  Vec2 scales{1.0, 1.0};         ///< S: stress scale along and across the fibre
+  Texture angle_texture;         ///< optional per-point variation of the angle (× 180°)
+};
+
+struct Material {
+  std::string name;
+  double density = 800.0;           ///< kg/m³
+  double youngs_modulus = 1.75e6;   ///< Pa (Table 1: graphics values)
+  double poisson_ratio = 0.18;
+  double thickness = 0.25e-3;       ///< m
+  double rayleigh_alpha = 0.45;     ///< 1/s, mass-proportional damping
+  double rayleigh_beta = 0.075;     ///< s, stiffness-proportional damping
+  double air_drag = 0.999;          ///< γ: velocities are multiplied by it every substep
+  std::optional<double> bending_stiffness;  ///< k_b in N·m; empty = "auto" from E, ν, d
+  double toughness = 10.0;          ///< N, threshold on the separation tensor's eigenvalue
+  Texture toughness_texture;
+  Anisotropy anisotropy;
+};
+
+struct Layer {
+  std::string material;
+  Vec3 color{0.85, 0.85, 0.8};  ///< linear RGB in [0, 1]
+};
+
+struct Placement {
+  Vec3 origin{0.0, 0.0, 0.0};
+  Vec3 rotation_deg{0.0, 0.0, 0.0};  ///< applied about x, then y, then z
+};
+
+struct Sheet {
+  std::vector<Vec2> outline;               ///< CCW simple polygon (size [w,h] ⇒ [0,w]×[0,h])
+  std::vector<std::vector<Vec2>> holes;    ///< simple polygons inside the outline
+  std::vector<std::array<Vec2, 2>> notches;  ///< pre-cut segments, cut in every layer
+  Placement placement;
+  std::vector<Layer> layers;               ///< layer 0 on top
+  double layer_gap = 0.15e-3;              ///< Δ, m
+  double spring_stiffness = 2e4;           ///< k, N/m
+  double spring_break = 1.2;               ///< stretch ratio that breaks a spring
+  Vec2 spring_limit{0.8, 1.2};             ///< stretch ratios springs are limited to
+};
+
+struct MeshOptions {
+  double max_edge = 0.04;     ///< m, the coarsest edge (and the uniform size of the first mesh)
+  double min_edge = 0.01;     ///< m, h_min near cracks; the uniform size when not adaptive
+  bool adaptive = true;
+  double refine_fraction = 0.5;
+  double gradation = 0.5;     ///< dh/ds: how fast the size grows away from a crack tip
+  double min_angle_deg = 20.7;
+};
+
+struct FractureOptions {
+  bool enabled = true;
+  bool relaxation = true;
+  double min_vertex_distance = 0.001;  ///< m
+  double min_crack_angle_deg = 11.25;
+  int max_cuts_per_frame = 200;
+};
+
+/// Solver settings (an addition to DESIGN §6.2): how the dynamics are integrated.
+struct SolverOptions {
+  enum class Bending { Implicit, Explicit };
+  Bending bending = Bending::Implicit;
+  double pcg_tolerance = 1e-6;     ///< relative residual of the velocity solve
+  int pcg_max_iterations = 2000;
+  Vec2 strain_limit{0.9, 1.1};     ///< in-plane singular values are clamped to this range
+  double bend_limit_deg = 150.0;   ///< hinges may not fold past this dihedral angle
+  int strain_limit_iterations = 4;
+};
+
+struct TimeOptions {
+  double fps = 30.0;
+  int substeps = 10;
+  int frames = 100;
+  double dt() const { return 1.0 / (fps * substeps); }
+};
+
+/// A rigid keyframe: at time t the body is rotated by rotate_deg (x, then y, then z) about
+/// pivot and then translated by translate, relative to its pose at t = 0.
+struct Keyframe {
+  double t = 0.0;
+  Vec3 translate{0.0, 0.0, 0.0};
+  Vec3 rotate_deg{0.0, 0.0, 0.0};
+  std::optional<Vec3> pivot;  ///< world; empty ⇒ the region's / body's centroid at t = 0
+};
+
+struct Region {
+  enum class Kind { Box, Circle };
+  Kind kind = Kind::Box;
+  std::array<Vec2, 2> box{Vec2(0, 0), Vec2(0, 0)};  ///< [min, max] corners
+  Vec2 center{0.0, 0.0};
+  double radius = 0.0;
+  bool contains(const Vec2& p) const {
+    if (kind == Kind::Box)
+      return p.x() >= box[0].x() && p.x() <= box[1].x() && p.y() >= box[0].y() && p.y() <= box[1].y();
+    return (p - center).squaredNorm() <= radius * radius;
+  }
+};
+
+struct Handle {
+  Region region;
+  std::vector<int> layers;  ///< empty ⇒ all layers
+  std::vector<Keyframe> keyframes;
+};
+
+struct Obstacle {
+  enum class Type { Sphere, Plane, Box, Mesh };
+  Type type = Type::Sphere;
+  Vec3 center{0.0, 0.0, 0.0};  ///< sphere, box
+  double radius = 0.1;         ///< sphere
+  Vec3 point{0.0, 0.0, 0.0};   ///< plane
+  Vec3 normal{0.0, 0.0, 1.0};  ///< plane (unit once resolved)
+  Vec3 size{0.1, 0.1, 0.1};    ///< box: full extents
+  std::string path;            ///< mesh: absolute OBJ path once resolved
+  bool dynamic = false;
+  double mass = 1.0;           ///< kg, dynamic only
+  Vec3 velocity{0.0, 0.0, 0.0};  ///< m/s, initial, dynamic only
+  double friction = 0.3;       ///< Coulomb coefficient
+  std::vector<Keyframe> keyframes;  ///< kinematic motion (not with dynamic)
+};
+
+struct Camera {
+  bool set = false;  ///< false ⇒ the renderer frames the run itself
+  Vec3 eye{0.0, -2.0, 1.0};
+  Vec3 target{0.0, 0.0, 0.0};
+  Vec3 up{0.0, 0.0, 1.0};
+  double fov_deg = 40.0;
+};
+
+struct OutputOptions {
+  int every = 1;
+  std::vector<std::string> formats{"ply"};
+  int checkpoint_every = 10;
+};
+
+struct Scene {
+  int version = 1;
+  std::string name = "scene";
+  std::uint64_t seed = 0;
+  std::string directory;  ///< folder of the scene file; relative paths resolve against it
+  TimeOptions time;
+  Vec3 gravity{0.0, 0.0, -9.81};
+  std::map<std::string, Material> materials;
+  Sheet sheet;
+  MeshOptions mesh;
+  FractureOptions fracture;
+  SolverOptions solver;
+  std::vector<Handle> handles;
+  std::vector<Obstacle> obstacles;
+  Camera camera;
+  OutputOptions output;
+
+  const Material& layer_material(int layer) const {
+    return materials.at(sheet.layers.at(static_cast<std::size_t>(layer)).material);
+  }
+};
+
+}  // namespace lamina

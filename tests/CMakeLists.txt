@@ -1,0 +1,55 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per folder of tests/, linked to the modules it needs; every TEST
+# becomes its own ctest entry.
+# Files named *_slow.cpp go into a second executable whose tests carry the label "slow"
+# (the Debug+sanitizer run skips them).
+function(lamina_test_exe name prefix label srcs)
+  add_executable(${name} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    LAMINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    LAMINA_BINARY="$<TARGET_FILE:lamina_cli>"
+    LAMINA_CHECK_OUTPUT="${CMAKE_SOURCE_DIR}/../shared/tools/check-output"
+    LAMINA_TEST_TMP="${CMAKE_BINARY_DIR}/test-tmp")
+  gtest_discover_tests(${name} TEST_PREFIX "${prefix}" DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS "${label}")
+endfunction()
+
+function(lamina_test_dir dir)
+  file(GLOB all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  set(fast "")
+  set(slow "")
+  foreach(f ${all})
+    if(f MATCHES "_slow\\.cpp$")
+      list(APPEND slow ${f})
+    else()
+      list(APPEND fast ${f})
+    endif()
+  endforeach()
+  if(fast)
+    lamina_test_exe(test_${dir} "${dir}." fast "${fast}" ${ARGN})
+  endif()
+  if(slow)
+    lamina_test_exe(test_${dir}_slow "${dir}." slow "${slow}" ${ARGN})
+  endif()
+endfunction()
+
+lamina_test_dir(core lamina_core)
+lamina_test_dir(geometry lamina_mesh)
+lamina_test_dir(mesh lamina_mesh)
+lamina_test_dir(scene lamina_scene)
+lamina_test_dir(physics lamina_physics)
+lamina_test_dir(sim lamina_sim)
+lamina_test_dir(io lamina_io lamina_sim)
+lamina_test_dir(render lamina_render lamina_sim)
+lamina_test_dir(app lamina_sim)
+
+# Tests that run the command line need the binary built first.
+foreach(t test_app test_app_slow test_render test_io)
+  if(TARGET ${t})
+    add_dependencies(${t} lamina_cli)
+  endif()
+endforeach()
