@@ -1,0 +1,6 @@
+find_package(benchmark REQUIRED)
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(bench_srcs)
+  add_executable(lamina_bench ${bench_srcs})
+  target_link_libraries(lamina_bench PRIVATE lamina benchmark::benchmark)
+endif()
