@@ -2,6 +2,7 @@
 /// Array types shared by every module. Per-vertex and per-node arrays are row-major so a
 /// row (one vertex) is contiguous and the whole array maps onto a flat vector for solvers.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
 

@@ -1,0 +1,42 @@
+#pragma once
+/// Quadratic bending (Bergou et al. 2006; paper §5, DESIGN §5.2). Each interior edge
+/// (x0, x1) with opposite vertices x2 (face 0) and x3 (face 1) has a constant 4×4 matrix
+/// Q = 3/(A0+A1)·K·Kᵀ; the energy is ½·k_b·Σ xᵀ(Q⊗I₃)x, so force and Hessian are linear.
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "lamina/core/types.hpp"
+
+namespace lamina {
+
+/// A bending stencil: nodes {x0, x1, x2, x3} and its 4×4 matrix (k_b not included).
+struct Hinge {
+  std::array<int, 4> nodes{};
+  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();
+  double stiffness = 0.0;  ///< k_b of the layer, N·m
+};
+
+/// Q of the hinge with material positions X0..X3 (edge X0–X1, X2 in face 0, X3 in face 1).
+/// Cotangents of near-degenerate angles are clamped so slivers cannot blow the matrix up.
+Eigen::Matrix4d hinge_matrix(const Vec2& X0, const Vec2& X1, const Vec2& X2, const Vec2& X3);
+
+/// Plate rigidity D = E d³ / (12 (1 − ν²)), N·m.
+double plate_rigidity(double youngs_modulus, double poisson_ratio, double thickness);
+
+/// k_b that makes the discrete energy match plate theory (a strip bent to radius R stores
+/// D/(2R²) per unit area). Summed over edges, xᵀQx on a cylinder comes to 3·area/R² (each
+/// edge's stencil sees the curvature across it, and every triangle's area is shared by three
+/// edges), so k_b = D/3; the cylinder test in tests/physics checks the factor.
+double bending_stiffness_auto(double youngs_modulus, double poisson_ratio, double thickness);
+
+/// ½·k_b·xᵀ(Q⊗I)x of one hinge, J.
+double hinge_energy(const Hinge& h, const Points3& x);
+
+/// Adds the hinge's forces −k_b(Q⊗I)x to f at its nodes (f is |N|×3).
+void add_hinge_force(const Hinge& h, const Points3& x, Points3& f);
+
+/// Dihedral (fold) angle of the hinge in radians: 0 when flat, π when folded shut.
+double hinge_fold_angle(const Hinge& h, const Points3& x);
+
+}  // namespace lamina

@@ -1,0 +1,189 @@
+#include "lamina/physics/integrator.hpp"
+
+#include <algorithm>
+
+#include "lamina/core/parallel.hpp"
+#include "lamina/physics/coloring.hpp"
+
+namespace lamina {
+
+Integrator::Integrator(const SheetModel& model) {
+  const int N = model.num_nodes();
+  // Pattern: node pairs of every triangle, hinge and spring.
+  std::vector<std::pair<int, int>> pairs;
+  pairs.reserve(model.elements.size() * 3 + model.hinges.size() * 6 + model.springs.size());
+  for (const auto& e : model.elements)
+    for (int i = 0; i < 3; ++i)
+      for (int j = i + 1; j < 3; ++j) pairs.emplace_back(e.nodes[static_cast<std::size_t>(i)], e.nodes[static_cast<std::size_t>(j)]);
+  for (const auto& h : model.hinges)
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j) pairs.emplace_back(h.nodes[static_cast<std::size_t>(i)], h.nodes[static_cast<std::size_t>(j)]);
+  for (const auto& s : model.springs) pairs.emplace_back(s.a, s.b);
+  A_.build_pattern(N, pairs);
+  bend_.build_pattern(N, std::move(pairs));
+
+  elem_blocks_.resize(model.elements.size());
+  std::vector<std::array<int, 3>> elem_nodes(model.elements.size());
+  for (std::size_t e = 0; e < model.elements.size(); ++e) {
+    const auto& n = model.elements[e].nodes;
+    elem_nodes[e] = n;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        elem_blocks_[e][static_cast<std::size_t>(3 * i + j)] = A_.find(n[static_cast<std::size_t>(i)], n[static_cast<std::size_t>(j)]);
+  }
+  elem_colors_ = color_elements(elem_nodes, N);
+
+  spring_blocks_.resize(model.springs.size());
+  std::vector<std::array<int, 2>> spring_nodes(model.springs.size());
+  for (std::size_t k = 0; k < model.springs.size(); ++k) {
+    const auto& s = model.springs[k];
+    spring_nodes[k] = {s.a, s.b};
+    spring_blocks_[k] = {A_.find(s.a, s.a), A_.find(s.a, s.b), A_.find(s.b, s.a), A_.find(s.b, s.b)};
+  }
+  spring_colors_ = color_elements(spring_nodes, N);
+
+  // The bending matrix is constant: assemble it once, hinge by hinge, in order.
+  for (const auto& h : model.hinges)
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j)
+        bend_.block(bend_.find(h.nodes[static_cast<std::size_t>(i)], h.nodes[static_cast<std::size_t>(j)])).diagonal().array() +=
+            h.stiffness * h.Q(i, j);
+
+  stress_ = Points3::Zero(static_cast<Eigen::Index>(model.elements.size()), 3);
+  stretch_.assign(model.elements.size(), 1.0);
+}
+
+void Integrator::bending_force(const Points3& x, Points3& f) const {
+  Eigen::VectorXd y;
+  bend_.multiply(flat(x), y);
+  f.resize(x.rows(), 3);
+  flat(f) = -y;
+}
+
+StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::vector<char>& pinned,
+                            const Points3& target, const StepOptions& opt, Points3& reaction) {
+  const int N = model.num_nodes();
+  const double dt = opt.dt;
+  StepReport report;
+
+  // Constant part: M(1 + Δtα) on the diagonal, plus Δt²·k_b·Q when bending is implicit.
+  const double bend_scale = opt.implicit_bending ? dt * dt : 0.0;
+  parallel_for(A_.num_blocks(), [&](std::ptrdiff_t k) {
+    A_.block(static_cast<int>(k)) = bend_scale * bend_.block(static_cast<int>(k));
+  });
+  Points3 f(N, 3);
+  if (opt.implicit_bending) {
+    bending_force(s.x, f);
+  } else {
+    f.setZero();
+  }
+  parallel_for(N, [&](std::ptrdiff_t i) {
+    const double m = model.mass[static_cast<std::size_t>(i)];
+    const double alpha = model.materials[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(i)])].alpha;
+    A_.block(A_.diagonal(static_cast<int>(i))).diagonal().array() += m * (1.0 + dt * alpha);
+    f.row(i) += m * opt.gravity.transpose();
+  });
+
+  // Membranes, one colour at a time so no two elements touch the same node concurrently.
+  for (const auto& color : elem_colors_) {
+    parallel_for(static_cast<std::ptrdiff_t>(color.size()), [&](std::ptrdiff_t c) {
+      const int e = color[static_cast<std::size_t>(c)];
+      const MembraneElement& el = model.elements[static_cast<std::size_t>(e)];
+      const LayerMaterial& lm = model.materials[static_cast<std::size_t>(el.layer)];
+      MembraneKinematics kin;
+      const Eigen::Matrix<double, 9, 1> fe =
+          membrane_force(s.x.row(el.nodes[0]), s.x.row(el.nodes[1]), s.x.row(el.nodes[2]), el.rest,
+                         lm.elastic, &kin);
+      const Eigen::Matrix<double, 9, 9> Ke = membrane_stiffness(kin.R, el.rest);
+      const double scale = dt * lm.beta + dt * dt;
+      const auto& blocks = elem_blocks_[static_cast<std::size_t>(e)];
+      for (int i = 0; i < 3; ++i) {
+        f.row(el.nodes[static_cast<std::size_t>(i)]) += fe.segment<3>(3 * i).transpose();
+        for (int j = 0; j < 3; ++j)
+          A_.block(blocks[static_cast<std::size_t>(3 * i + j)]) += scale * Ke.block<3, 3>(3 * i, 3 * j);
+      }
+      stress_.row(e) = membrane_stress(kin, lm.elastic).transpose();
+      stretch_[static_cast<std::size_t>(e)] = kin.singular_values.x();
+    });
+  }
+
+  // Springs (Choi & Ko): only live ones contribute.
+  for (const auto& color : spring_colors_) {
+    parallel_for(static_cast<std::ptrdiff_t>(color.size()), [&](std::ptrdiff_t c) {
+      const int k = color[static_cast<std::size_t>(c)];
+      const Spring& sp = model.springs[static_cast<std::size_t>(k)];
+      if (!sp.alive) return;
+      const Vec3 xa = s.x.row(sp.a), xb = s.x.row(sp.b);
+      const Vec3 fa = spring_force(xa, xb, sp.rest_length, sp.stiffness);
+      const Mat3 Ks = (dt * dt) * spring_stiffness(xa, xb, sp.rest_length, sp.stiffness);
+      f.row(sp.a) += fa.transpose();
+      f.row(sp.b) -= fa.transpose();
+      const auto& b = spring_blocks_[static_cast<std::size_t>(k)];
+      A_.block(b[0]) += Ks;
+      A_.block(b[1]) -= Ks;
+      A_.block(b[2]) -= Ks;
+      A_.block(b[3]) += Ks;
+    });
+  }
+
+  // Right-hand side M v + Δt f; pinned nodes get their prescribed velocity.
+  Eigen::VectorXd rhs(3 * N), vel(3 * N);
+  parallel_for(N, [&](std::ptrdiff_t i) {
+    rhs.segment<3>(3 * i) = model.mass[static_cast<std::size_t>(i)] * s.v.row(i).transpose() + dt * f.row(i).transpose();
+    if (pinned[static_cast<std::size_t>(i)]) {
+      vel.segment<3>(3 * i) = (target.row(i) - s.x.row(i)).transpose() / dt;
+    } else {
+      vel.segment<3>(3 * i) = s.v.row(i).transpose();
+    }
+  });
+  report.pcg = pcg_solve(A_, rhs, vel, pinned, opt.pcg_tolerance, opt.pcg_max_iterations);
+
+  // Reaction at pinned nodes: the force the handle must add so that the pinned rows of the
+  // system balance, (A v⁺ − b)/Δt.
+  reaction = Points3::Zero(N, 3);
+  parallel_for(N, [&](std::ptrdiff_t i) {
+    if (!pinned[static_cast<std::size_t>(i)]) return;
+    reaction.row(i) = ((A_.multiply_row(static_cast<int>(i), vel) - rhs.segment<3>(3 * i)) / dt).transpose();
+  });
+
+  parallel_for(N, [&](std::ptrdiff_t i) {
+    if (pinned[static_cast<std::size_t>(i)]) {
+      s.v.row(i) = vel.segment<3>(3 * i).transpose();
+      s.x.row(i) = target.row(i);
+      return;
+    }
+    const double gamma = model.materials[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(i)])].gamma;
+    s.x.row(i) += dt * vel.segment<3>(3 * i).transpose();
+    s.v.row(i) = gamma * vel.segment<3>(3 * i).transpose();
+  });
+  return report;
+}
+
+void Integrator::explicit_bending(const SheetModel& model, SheetState& s, const std::vector<char>& pinned,
+                                  double dt) const {
+  Points3 f;
+  bending_force(s.x, f);
+  parallel_for(model.num_nodes(), [&](std::ptrdiff_t i) {
+    if (pinned[static_cast<std::size_t>(i)]) return;
+    const Eigen::RowVector3d dv = dt / model.mass[static_cast<std::size_t>(i)] * f.row(i);
+    s.v.row(i) += dv;
+    s.x.row(i) += dt * dv;
+  });
+}
+
+double Integrator::elastic_energy(const SheetModel& model, const Points3& x) const {
+  const double membrane = parallel_sum(static_cast<std::ptrdiff_t>(model.elements.size()), [&](std::ptrdiff_t e) {
+    const MembraneElement& el = model.elements[static_cast<std::size_t>(e)];
+    return membrane_energy(x.row(el.nodes[0]), x.row(el.nodes[1]), x.row(el.nodes[2]), el.rest,
+                           model.materials[static_cast<std::size_t>(el.layer)].elastic);
+  });
+  Eigen::VectorXd y;
+  bend_.multiply(flat(x), y);
+  const double bending = 0.5 * flat(x).dot(y);
+  double springs = 0.0;
+  for (const auto& sp : model.springs)
+    if (sp.alive) springs += spring_energy(x.row(sp.a), x.row(sp.b), sp.rest_length, sp.stiffness);
+  return membrane + bending + springs;
+}
+
+}  // namespace lamina

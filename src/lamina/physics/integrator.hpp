@@ -1,0 +1,74 @@
+#pragma once
+/// The implicit velocity step (paper Eq. 2 with Rayleigh damping, DESIGN §5.1):
+///   (M + Δt(αM + βK̂) + Δt²(K̂ + k_b·Q + K_springs)) v⁺ = M v + Δt (f(p) + M g),
+///   p⁺ = p + Δt v⁺,  v⁺ ← γ v⁺,
+/// solved by PCG with pinned nodes eliminated. The block pattern is built once per model.
+#include <vector>
+
+#include "lamina/physics/block_matrix.hpp"
+#include "lamina/physics/pcg.hpp"
+#include "lamina/physics/sheet_model.hpp"
+
+namespace lamina {
+
+/// Per-node kinematic state of all layers.
+struct SheetState {
+  Points3 x;  ///< |N|×3 world positions
+  Points3 v;  ///< |N|×3 velocities
+};
+
+struct StepOptions {
+  double dt = 1.0 / 300.0;
+  Vec3 gravity{0.0, 0.0, -9.81};
+  bool implicit_bending = true;
+  double pcg_tolerance = 1e-6;
+  int pcg_max_iterations = 2000;
+};
+
+/// What one step measured.
+struct StepReport {
+  PcgResult pcg;
+};
+
+/// Owns the system matrix and the colourings for one SheetModel; rebuild after every
+/// topology change.
+class Integrator {
+ public:
+  explicit Integrator(const SheetModel& model);
+
+  /// Advances x, v by one step. `pinned[i]` nodes move to `target.row(i)` exactly (their
+  /// velocity becomes (target − x)/Δt). Fills `reaction` (|N|×3) with the force each pinned
+  /// node receives from its handle (zero elsewhere).
+  StepReport step(const SheetModel& model, SheetState& s, const std::vector<char>& pinned,
+                  const Points3& target, const StepOptions& opt, Points3& reaction);
+
+  /// The paper's explicit bending stage: v += Δt M⁻¹ f_b(x), x += Δt² M⁻¹ f_b(x) (free nodes).
+  void explicit_bending(const SheetModel& model, SheetState& s, const std::vector<char>& pinned,
+                        double dt) const;
+
+  /// Per-element material stress (σ_uu, σ_vv, σ_uv) and largest singular value of F from the
+  /// last step's positions, |E|×3 and |E|.
+  const Points3& element_stress() const { return stress_; }
+  const std::vector<double>& element_stretch() const { return stretch_; }
+
+  /// Elastic energy of membranes, hinges and live springs at positions x, J.
+  double elastic_energy(const SheetModel& model, const Points3& x) const;
+  /// Bending forces −k_b(Q⊗I)x (|N|×3).
+  void bending_force(const Points3& x, Points3& f) const;
+
+  /// Colourings (no two members of a colour share a node), for other per-element passes.
+  const std::vector<std::vector<int>>& element_colors() const { return elem_colors_; }
+  const std::vector<std::vector<int>>& spring_colors() const { return spring_colors_; }
+
+ private:
+  BlockMatrix A_;
+  BlockMatrix bend_;                       ///< k_b·(Q⊗I), constant
+  std::vector<std::array<int, 9>> elem_blocks_;
+  std::vector<std::array<int, 4>> spring_blocks_;  ///< aa, ab, ba, bb
+  std::vector<std::vector<int>> elem_colors_;
+  std::vector<std::vector<int>> spring_colors_;
+  Points3 stress_;
+  std::vector<double> stretch_;
+};
+
+}  // namespace lamina

@@ -1,0 +1,58 @@
+#pragma once
+/// Co-rotational linear membrane triangle (Etzmuss et al. 2003; paper §5, Eq. 1).
+/// Deformation gradient F = Ds·Dm⁻¹ (3×2), polar F = R·S with R 3×2 orthonormal columns,
+/// Biot strain ε = S − I, plane-stress σ = C ε. The force is the exact gradient of the
+/// energy A·d·½ εᵀCε (C is isotropic, so σ commutes with S); the stiffness used by the
+/// implicit solver is the warped K̂ = R K Rᵀ, which drops ∂R/∂x and stays positive semidefinite.
+#include <Eigen/Core>
+
+#include "lamina/core/types.hpp"
+
+namespace lamina {
+
+/// Per-triangle rest data, computed from material coordinates (never interpolated).
+struct MembraneRest {
+  Mat2 Dm_inv = Mat2::Identity();  ///< inverse of [X1−X0, X2−X0]
+  double area = 0.0;               ///< rest area, m²
+  Eigen::Matrix<double, 6, 6> K;   ///< 2D element stiffness d·A·BᵀCB (material frame)
+};
+
+/// Plane-stress constants of a material.
+struct PlaneStress {
+  double youngs_modulus = 1.0;
+  double poisson_ratio = 0.0;
+  double thickness = 1.0;
+  /// C in Voigt form (σ_uu, σ_vv, σ_uv) = C (ε_uu, ε_vv, 2ε_uv).
+  Mat3 C() const;
+};
+
+/// Rest data of the triangle with material corners X0, X1, X2 (counter-clockwise).
+MembraneRest membrane_rest(const Vec2& X0, const Vec2& X1, const Vec2& X2, const PlaneStress& m);
+
+/// Kinematics of a deformed triangle: F, its rotation R and stretch S (2×2 symmetric).
+struct MembraneKinematics {
+  Mat32 F;
+  Mat32 R;
+  Mat2 S;
+  Mat2 V;                ///< right singular vectors of F (columns), S = V·diag(σ)·Vᵀ
+  Vec2 singular_values;  ///< of F, descending
+};
+MembraneKinematics membrane_kinematics(const Vec3& x0, const Vec3& x1, const Vec3& x2,
+                                       const MembraneRest& rest);
+
+/// Material-frame stress (σ_uu, σ_vv, σ_uv) of the deformed triangle, Pa.
+Vec3 membrane_stress(const MembraneKinematics& k, const PlaneStress& m);
+
+/// Elastic energy A·d·½ εᵀCε, J.
+double membrane_energy(const Vec3& x0, const Vec3& x1, const Vec3& x2, const MembraneRest& rest,
+                       const PlaneStress& m);
+
+/// Nodal forces −∂E/∂x as a 9-vector (node 0, 1, 2 × xyz); also returns the kinematics.
+Eigen::Matrix<double, 9, 1> membrane_force(const Vec3& x0, const Vec3& x1, const Vec3& x2,
+                                           const MembraneRest& rest, const PlaneStress& m,
+                                           MembraneKinematics* kin = nullptr);
+
+/// Warped stiffness K̂ = R K Rᵀ (9×9, symmetric positive semidefinite).
+Eigen::Matrix<double, 9, 9> membrane_stiffness(const Mat32& R, const MembraneRest& rest);
+
+}  // namespace lamina

@@ -1,0 +1,82 @@
+#include "lamina/physics/pcg.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "lamina/core/parallel.hpp"
+
+namespace lamina {
+
+PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                    const std::vector<char>& fixed, double tolerance, int max_iterations) {
+  const int n = A.block_rows();
+  PcgResult res;
+  auto is_free = [&](std::ptrdiff_t i) { return fixed[static_cast<std::size_t>(i)] == 0; };
+  auto dot = [&](const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
+    return parallel_sum(n, [&](std::ptrdiff_t i) {
+      return is_free(i) ? u.segment<3>(3 * i).dot(v.segment<3>(3 * i)) : 0.0;
+    });
+  };
+
+  // Invert the diagonal blocks once; a singular block falls back to its diagonal.
+  std::vector<Mat3> Pinv(static_cast<std::size_t>(n), Mat3::Identity());
+  parallel_for(n, [&](std::ptrdiff_t i) {
+    if (!is_free(i)) return;
+    const Mat3 D = A.block(A.diagonal(static_cast<int>(i)));
+    Mat3 inv;
+    bool ok = false;
+    D.computeInverseWithCheck(inv, ok, 1e-300);
+    if (!ok || !inv.allFinite()) {
+      inv.setZero();
+      for (int k = 0; k < 3; ++k) inv(k, k) = D(k, k) != 0.0 ? 1.0 / D(k, k) : 1.0;
+    }
+    Pinv[static_cast<std::size_t>(i)] = inv;
+  });
+
+  Eigen::VectorXd r(3 * n), z(3 * n), p(3 * n), q(3 * n);
+  A.multiply(x, q);
+  parallel_for(n, [&](std::ptrdiff_t i) {
+    if (is_free(i)) {
+      r.segment<3>(3 * i) = b.segment<3>(3 * i) - q.segment<3>(3 * i);
+      z.segment<3>(3 * i) = Pinv[static_cast<std::size_t>(i)] * r.segment<3>(3 * i);
+    } else {
+      r.segment<3>(3 * i).setZero();
+      z.segment<3>(3 * i).setZero();
+    }
+  });
+  const double bnorm = std::sqrt(dot(b, b));
+  // With b = 0 on the free rows the answer is still not x = 0 when fixed rows move, so the
+  // tolerance becomes absolute there.
+  const double target = tolerance * (bnorm > 0.0 ? bnorm : 1.0);
+  double rnorm = std::sqrt(dot(r, r));
+  p = z;
+  double rz = dot(r, z);
+  while (rnorm > target && res.iterations < max_iterations) {
+    A.multiply(p, q);
+    const double pq = dot(p, q);
+    if (!(pq > 0.0) || !std::isfinite(pq)) {
+      res.breakdown = true;
+      break;
+    }
+    const double alpha = rz / pq;
+    parallel_for(n, [&](std::ptrdiff_t i) {
+      if (!is_free(i)) return;
+      x.segment<3>(3 * i) += alpha * p.segment<3>(3 * i);
+      r.segment<3>(3 * i) -= alpha * q.segment<3>(3 * i);
+      z.segment<3>(3 * i) = Pinv[static_cast<std::size_t>(i)] * r.segment<3>(3 * i);
+    });
+    const double rz_new = dot(r, z);
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    parallel_for(n, [&](std::ptrdiff_t i) {
+      if (is_free(i)) p.segment<3>(3 * i) = z.segment<3>(3 * i) + beta * p.segment<3>(3 * i);
+    });
+    rnorm = std::sqrt(dot(r, r));
+    ++res.iterations;
+  }
+  res.relative_residual = rnorm / (bnorm > 0.0 ? bnorm : 1.0);
+  res.converged = !res.breakdown && rnorm <= target && std::isfinite(rnorm);
+  return res;
+}
+
+}  // namespace lamina

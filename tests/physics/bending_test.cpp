@@ -1,0 +1,95 @@
+// Quadratic bending: derivatives, invariances, and the plate-theory cylinder energy.
+#include <gtest/gtest.h>
+
+#include "grid_fixture.hpp"
+#include "lamina/physics/bending.hpp"
+#include "lamina/physics/integrator.hpp"
+#include "lamina/physics/sheet_model.hpp"
+#include "support/test_support.hpp"
+
+namespace lamina {
+namespace {
+
+Hinge sample_hinge() {
+  Hinge h;
+  h.nodes = {0, 1, 2, 3};
+  h.Q = hinge_matrix(Vec2(0, 0), Vec2(0.01, 0), Vec2(0.004, 0.008), Vec2(0.006, -0.007));
+  h.stiffness = 2.5e-6;
+  return h;
+}
+
+TEST(Bending, ForceIsMinusEnergyGradientAndHessianIsConstant) {
+  const Hinge h = sample_hinge();
+  Points3 x(4, 3);
+  x << 0, 0, 0, 0.01, 0, 0.0005, 0.004, 0.008, 0.003, 0.006, -0.007, -0.002;
+  const int before = test::fd_checks_run();
+  auto energy = [&](const Eigen::VectorXd& q) {
+    Points3 y = Eigen::Map<const Points3>(q.data(), 4, 3);
+    return hinge_energy(h, y);
+  };
+  auto force = [&](const Eigen::VectorXd& q) -> Eigen::VectorXd {
+    Points3 y = Eigen::Map<const Points3>(q.data(), 4, 3);
+    Points3 f = Points3::Zero(4, 3);
+    add_hinge_force(h, y, f);
+    return flat(f);
+  };
+  const Eigen::VectorXd q = flat(x);
+  const Eigen::VectorXd f = force(q);
+  EXPECT_LT(test::fd_gradient_error(energy, q, -f, 1e-6) / f.cwiseAbs().maxCoeff(), 1e-6);
+  // Hessian = k_b·(Q⊗I₃) everywhere (energy is quadratic).
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(12, 12);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) H.block<3, 3>(3 * i, 3 * j) = h.stiffness * h.Q(i, j) * Mat3::Identity();
+  EXPECT_LT(test::fd_jacobian_error([&](const Eigen::VectorXd& y) { return Eigen::VectorXd(-force(y)); }, q, H), 1e-6);
+  EXPECT_EQ(test::fd_checks_run() - before, 2);
+}
+
+TEST(Bending, FlatAndAffineStatesCostNothing) {
+  const Hinge h = sample_hinge();
+  // Any affine image of the flat rest stencil has zero bending energy (K annihilates linear functions).
+  Points3 x(4, 3);
+  const Vec2 X[4] = {Vec2(0, 0), Vec2(0.01, 0), Vec2(0.004, 0.008), Vec2(0.006, -0.007)};
+  Eigen::Matrix<double, 3, 2> A;
+  A << 0.8, 0.3, -0.2, 1.1, 0.5, 0.4;
+  for (int i = 0; i < 4; ++i) x.row(i) = (A * X[i] + Vec3(1, 2, 3)).transpose();
+  // Terms are of order k_b·|Q|·|x|² ≈ 1 J here and cancel to round-off.
+  EXPECT_LT(hinge_energy(h, x), 1e-12);
+  EXPECT_NEAR(hinge_fold_angle(h, x), 0.0, 1e-9);
+  // A sliver stencil stays finite thanks to the clamped cotangents.
+  const Eigen::Matrix4d Q = hinge_matrix(Vec2(0, 0), Vec2(0.01, 0), Vec2(0.005, 1e-9), Vec2(0.005, -0.004));
+  EXPECT_TRUE(Q.allFinite());
+}
+
+TEST(Bending, FoldAngleOfKnownHinge) {
+  Hinge h;
+  h.nodes = {0, 1, 2, 3};
+  Points3 x(4, 3);
+  // Edge along x; wing 2 in the +y half-plane, wing 3 rotated up by 60° from the −y direction.
+  x << 0, 0, 0, 1, 0, 0, 0.5, 1, 0, 0.5, -std::cos(M_PI / 3), std::sin(M_PI / 3);
+  EXPECT_NEAR(hinge_fold_angle(h, x), M_PI / 3, 1e-12);
+}
+
+TEST(Bending, CylinderStoresPlateEnergy) {
+  // A strip bent into a cylinder of radius R stores D/(2R²) per unit area (plate theory).
+  const double E = 1.75e6, nu = 0.18, d = 0.25e-3;
+  const double D = plate_rigidity(E, nu, d);
+  const Scene scene = test::paper_scene(E, nu, d);
+  const double L = 0.3, W = 0.1;
+  for (double R : {0.1, 0.25}) {
+    const MaterialMesh mesh = test::grid_mesh(L, W, 60, 20);
+    const SheetModel model = build_sheet_model(scene, mesh, {test::uncut_topology(mesh)});
+    Points3 x(mesh.num_vertices(), 3);
+    for (int i = 0; i < mesh.num_vertices(); ++i) {
+      const double u = mesh.X(i, 0), v = mesh.X(i, 1);
+      x.row(i) << R * std::sin(u / R), v, R * (1 - std::cos(u / R));
+    }
+    double bending = 0.0;
+    for (const Hinge& h : model.hinges) bending += hinge_energy(h, x);
+    EXPECT_NEAR(model.hinges.at(0).stiffness, bending_stiffness_auto(E, nu, d), 0.0);
+    const double expected = D / (2 * R * R) * L * W;
+    EXPECT_NEAR(bending / expected, 1.0, 0.10) << "R = " << R;
+  }
+}
+
+}  // namespace
+}  // namespace lamina

@@ -1,0 +1,123 @@
+// Block matrix, PCG and springs.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "lamina/core/rng.hpp"
+#include "lamina/physics/block_matrix.hpp"
+#include "lamina/physics/pcg.hpp"
+#include "lamina/physics/spring.hpp"
+#include "support/test_support.hpp"
+
+namespace lamina {
+namespace {
+
+// A random SPD block matrix on a ring of nodes, with its dense copy.
+BlockMatrix ring_matrix(int n, Eigen::MatrixXd& dense) {
+  BlockMatrix A;
+  std::vector<std::pair<int, int>> pairs;
+  for (int i = 0; i < n; ++i) pairs.emplace_back(i, (i + 1) % n);
+  A.build_pattern(n, pairs);
+  dense = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+  Rng rng(7);
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    Mat3 B;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) B(a, b) = rng.uniform(-1, 1);
+    const Mat3 S = B * B.transpose();  // a positive semidefinite coupling between i and j
+    A.block(A.find(i, i)) += S;
+    A.block(A.find(j, j)) += S;
+    A.block(A.find(i, j)) -= S;
+    A.block(A.find(j, i)) -= S;
+    A.block(A.find(i, i)) += 0.1 * Mat3::Identity();
+  }
+  for (int i = 0; i < n; ++i)
+    for (int k = A.row_start()[i]; k < A.row_start()[i + 1]; ++k)
+      dense.block<3, 3>(3 * i, 3 * A.cols()[k]) = A.block(k);
+  return A;
+}
+
+TEST(Solver, BlockMatrixProductMatchesDense) {
+  Eigen::MatrixXd dense;
+  const BlockMatrix A = ring_matrix(50, dense);
+  Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(150, -1, 2), y;
+  A.multiply(x, y);
+  EXPECT_LT((y - dense * x).norm(), 1e-12 * (dense * x).norm());
+  EXPECT_EQ(A.find(0, 25), -1);
+}
+
+TEST(Solver, PcgSolvesWithFixedNodes) {
+  Eigen::MatrixXd dense;
+  const int n = 200;
+  const BlockMatrix A = ring_matrix(n, dense);
+  Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(3 * n, 1, -1);
+  std::vector<char> fixed(n, 0);
+  fixed[3] = fixed[100] = 1;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(3 * n);
+  x.segment<3>(9) = Vec3(1, 2, 3);
+  x.segment<3>(300) = Vec3(-1, 0, 1);
+  const PcgResult r = pcg_solve(A, b, x, fixed, 1e-10, 5000);
+  EXPECT_TRUE(r.converged);
+  EXPECT_GT(r.iterations, 5);
+  // Reference: eliminate the fixed rows densely.
+  std::vector<int> free_dofs, fixed_dofs;
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) (fixed[i] ? fixed_dofs : free_dofs).push_back(3 * i + k);
+  Eigen::MatrixXd Aff(free_dofs.size(), free_dofs.size()), Afc(free_dofs.size(), fixed_dofs.size());
+  Eigen::VectorXd bf(free_dofs.size()), xc(fixed_dofs.size());
+  for (size_t a = 0; a < free_dofs.size(); ++a) {
+    bf[a] = b[free_dofs[a]];
+    for (size_t c = 0; c < free_dofs.size(); ++c) Aff(a, c) = dense(free_dofs[a], free_dofs[c]);
+    for (size_t c = 0; c < fixed_dofs.size(); ++c) Afc(a, c) = dense(free_dofs[a], fixed_dofs[c]);
+  }
+  for (size_t c = 0; c < fixed_dofs.size(); ++c) xc[c] = x[fixed_dofs[c]];
+  const Eigen::VectorXd ref = Aff.ldlt().solve(bf - Afc * xc);
+  double err = 0.0;
+  for (size_t a = 0; a < free_dofs.size(); ++a) err = std::max(err, std::abs(ref[a] - x[free_dofs[a]]));
+  EXPECT_LT(err, 1e-6 * ref.cwiseAbs().maxCoeff());
+  EXPECT_EQ(x.segment<3>(9), Vec3(1, 2, 3));  // fixed values untouched
+}
+
+TEST(Solver, PcgReportsBreakdownOnIndefiniteMatrix) {
+  // [[I, 2I], [2I, I]] has eigenvalues 3 and −1; with b = (e_x, −e_x) the first search
+  // direction already has negative curvature.
+  BlockMatrix A;
+  A.build_pattern(2, {{0, 1}});
+  A.block(A.find(0, 0)) = Mat3::Identity();
+  A.block(A.find(1, 1)) = Mat3::Identity();
+  A.block(A.find(0, 1)) = 2 * Mat3::Identity();
+  A.block(A.find(1, 0)) = 2 * Mat3::Identity();
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(6), x = Eigen::VectorXd::Zero(6);
+  b[0] = 1;
+  b[3] = -1;
+  const PcgResult r = pcg_solve(A, b, x, {0, 0}, 1e-8, 100);
+  EXPECT_TRUE(r.breakdown);
+  EXPECT_FALSE(r.converged);
+}
+
+TEST(Spring, ForceAndStiffness) {
+  const double L = 1.5e-4, k = 2e4;
+  const Vec3 xb(0.1, 0.2, 0.3);
+  const int before = test::fd_checks_run();
+  for (const Vec3& xa : {Vec3(0.1001, 0.2, 0.3002), Vec3(0.10005, 0.20002, 0.30001)}) {
+    auto energy = [&](const Eigen::VectorXd& q) { return spring_energy(q, xb, L, k); };
+    const Vec3 f = spring_force(xa, xb, L, k);
+    EXPECT_LT(test::fd_gradient_error(energy, xa, -f, 1e-9) / std::max(1e-9, f.norm()), 1e-5);
+    const bool stretched = (xa - xb).norm() > L;
+    if (stretched) {
+      // Stretched: the stiffness is the exact Jacobian of −f.
+      EXPECT_LT(test::fd_jacobian_error([&](const Eigen::VectorXd& q) { return Eigen::VectorXd(-spring_force(q, xb, L, k)); },
+                                        xa, spring_stiffness(xa, xb, L, k), 1e-10),
+                1e-4);
+    } else {
+      // Compressed: the transverse term is dropped, leaving a PSD rank-one matrix.
+      const Mat3 K = spring_stiffness(xa, xb, L, k);
+      EXPECT_NEAR(K.trace(), k, 1e-9 * k);
+    }
+  }
+  EXPECT_GE(test::fd_checks_run() - before, 3);
+}
+
+}  // namespace
+}  // namespace lamina
