@@ -24,14 +24,18 @@ struct Domain {
 using SizingField = std::function<double(const Vec2&)>;
 
 struct RefineOptions {
-  double max_edge = 0.04;       ///< no edge longer than this anywhere
+  double max_edge = 0.04;        ///< no edge longer than this anywhere
   double shape_bound_b = 0.125;  ///< sin² of the minimum angle (0.125 ⇔ r/l ≤ √2 ⇔ 20.7°)
 };
 
 class Triangulation {
  public:
   /// Inserts the outline, holes and notches as constraints. The mesh has no Steiner points
-  /// until refine() is called. Stable ids start at 0 in insertion order.
+  /// until refine() is called. Stable ids start at 0 in insertion order (outline, holes,
+  /// notch ends); vertices CGAL adds later get the next ids in (x, y) order. Inside and
+  /// outside are told apart by boundary nesting, so holes need no seed points. Throws
+  /// Error(InvalidScene) for fewer than 3 outline points, a non-finite point, or num_layers
+  /// outside [1, 32].
   Triangulation(const Domain& domain, int num_layers);
   ~Triangulation();
   Triangulation(Triangulation&&) noexcept;
@@ -41,12 +45,22 @@ class Triangulation {
 
   /// Delaunay refinement with the √2 quality bound and triangles no larger than
   /// min(max_edge, h(centroid)). Existing vertices stay; constrained edges may be split and
-  /// their sub-edges inherit their layer marks.
+  /// their sub-edges inherit their layer marks. `h` must return a positive length wherever
+  /// it is asked. Throws std::invalid_argument for max_edge ≤ 0, b outside [0, 0.125], or
+  /// a non-positive h.
   void refine(const RefineOptions& options, const SizingField& h = {});
 
   /// Inserts the segment a–b as a constraint cut in the layers of `layer_mask` (a crack).
-  /// The endpoints snap to existing vertices closer than `snap_distance`.
-  void insert_cut(const Vec2& a, const Vec2& b, std::uint32_t layer_mask, double snap_distance);
+  /// Each endpoint snaps to an existing vertex closer than `snap_distance`, else onto a
+  /// constrained edge closer than that, so a crack that nearly reaches a boundary or an older
+  /// cut ends exactly on it. Where the segment crosses an existing constraint, the crossing
+  /// point (computed in double on the crossed edge, or that edge's end when closer than
+  /// `snap_distance`) splits both; where it runs along a constrained edge, that edge's marks
+  /// gain `layer_mask`. Returns the stable ids of the vertices along the cut from a to b
+  /// (empty when both ends snap to one vertex). Throws std::invalid_argument for a mask of 0
+  /// or with bits beyond num_layers().
+  std::vector<std::int64_t> insert_cut(const Vec2& a, const Vec2& b, std::uint32_t layer_mask,
+                                       double snap_distance);
 
   /// The current mesh: in-domain faces CCW, vertices that touch them, constrained edges with
   /// their marks. Vertex rows are ordered by stable id, faces canonically, so two

@@ -1,0 +1,524 @@
+// The only translation unit of lamina that includes CGAL (DESIGN §2): everything CGAL stays
+// behind Triangulation::Impl.
+#include "lamina/geometry/triangulation.hpp"
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Constrained_triangulation_plus_2.h>
+#include <CGAL/Delaunay_mesh_face_base_2.h>
+#include <CGAL/Delaunay_mesh_size_criteria_2.h>
+#include <CGAL/Delaunay_mesh_vertex_base_2.h>
+#include <CGAL/Delaunay_mesher_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <utility>
+
+#include "lamina/core/error.hpp"
+
+namespace lamina {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+/// A vertex's stable id. CGAL creates vertices on its own (Steiner points, intersections), so
+/// the default is "none yet" rather than an uninitialised integer.
+struct StableId {
+  std::int64_t value = -1;
+};
+
+using VertexBase =
+    CGAL::Triangulation_vertex_base_with_info_2<StableId, Kernel,
+                                                CGAL::Delaunay_mesh_vertex_base_2<Kernel>>;
+using FaceBase = CGAL::Delaunay_mesh_face_base_2<Kernel>;
+using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::Exact_predicates_tag>;
+using Cdtp = CGAL::Constrained_triangulation_plus_2<Cdt>;
+using Point = Kernel::Point_2;
+using VertexHandle = Cdtp::Vertex_handle;
+using FaceHandle = Cdtp::Face_handle;
+using ConstraintId = Cdtp::Constraint_id;
+
+/// What an input constraint is: its kind and the layers it is cut in.
+struct Mark {
+  std::uint32_t mask = 0;
+  EdgeKind kind = EdgeKind::Boundary;
+};
+
+/// The mark of a sub-edge covered by several constraints. A boundary wins (nothing lies on
+/// its far side, so it carries no mask); otherwise the layers add up and a notch outranks a
+/// run-time cut.
+Mark merge(const Mark& a, const Mark& b) {
+  if (a.kind == EdgeKind::Boundary || b.kind == EdgeKind::Boundary) return {0, EdgeKind::Boundary};
+  const EdgeKind kind =
+      (a.kind == EdgeKind::PreCut || b.kind == EdgeKind::PreCut) ? EdgeKind::PreCut : EdgeKind::Cut;
+  return {a.mask | b.mask, kind};
+}
+
+Point to_point(const Vec2& p) { return Point(p.x(), p.y()); }
+Vec2 to_vec(const Point& p) { return Vec2(p.x(), p.y()); }
+
+struct HandleHash {
+  template <class Handle>
+  std::size_t operator()(const Handle& h) const {
+    return std::hash<const void*>()(static_cast<const void*>(&*h));
+  }
+};
+
+/// Size and shape criteria: a face is imperatively bad when its longest edge exceeds
+/// min(max_edge, h(centroid)) and bad when its smallest angle has sin² below b.
+class SizingCriteria : public CGAL::Delaunay_mesh_size_criteria_2<Cdtp> {
+  using ShapeBase = CGAL::Delaunay_mesh_criteria_2<Cdtp>;
+  using SizeBase = CGAL::Delaunay_mesh_size_criteria_2<Cdtp>;
+
+ public:
+  // The shape criteria are a virtual base, so this class must construct them itself.
+  SizingCriteria(double b, double max_edge, const SizingField* h, const Geom_traits& traits)
+      : ShapeBase(b, traits), SizeBase(b, max_edge, traits), h_(h) {}
+
+  class Is_bad : public SizeBase::Is_bad {
+   public:
+    Is_bad(double b, double max_edge, const SizingField* h, const Geom_traits& traits)
+        : SizeBase::Is_bad(b, max_edge, traits), max_edge_(max_edge), h_(h) {}
+
+    /// The mesher also ranks stored qualities; keep the base rule for that.
+    CGAL::Mesh_2::Face_badness operator()(const Quality q) const {
+      return SizeBase::Is_bad::operator()(q);
+    }
+
+    CGAL::Mesh_2::Face_badness operator()(const Cdtp::Face_handle& fh, Quality& q) const {
+      const Point& pa = fh->vertex(0)->point();
+      const Point& pb = fh->vertex(1)->point();
+      const Point& pc = fh->vertex(2)->point();
+      double l[3] = {CGAL::squared_distance(pb, pc), CGAL::squared_distance(pc, pa),
+                     CGAL::squared_distance(pa, pb)};
+      std::sort(l, l + 3);
+
+      // Size: longest edge against the local target length.
+      double target = max_edge_;
+      if (h_ != nullptr) {
+        const Vec2 centroid((pa.x() + pb.x() + pc.x()) / 3.0, (pa.y() + pb.y() + pc.y()) / 3.0);
+        const double local = (*h_)(centroid);
+        if (!(local > 0.0) || !std::isfinite(local))
+          throw std::invalid_argument("Triangulation::refine: sizing field returned " +
+                                      std::to_string(local) + ", expected a positive length");
+        target = std::min(target, local);
+      }
+      q.second = l[2] / (target * target);
+      if (q.size() > 1.0) {
+        q.first = 1.0;  // the sine is irrelevant for a face that must be split anyway
+        return CGAL::Mesh_2::IMPERATIVELY_BAD;
+      }
+
+      // Shape: sin² of the smallest angle, which lies between the two longest edges.
+      const double twice_area = 2.0 * CGAL::area(pa, pb, pc);
+      q.first = twice_area * twice_area / (l[2] * l[1]);
+      return q.sine() < this->B ? CGAL::Mesh_2::BAD : CGAL::Mesh_2::NOT_BAD;
+    }
+
+   private:
+    double max_edge_;
+    const SizingField* h_;
+  };
+
+  Is_bad is_bad_object() const { return Is_bad(this->bound(), size_bound(), h_, this->traits); }
+
+ private:
+  const SizingField* h_;
+};
+
+/// A crossing of a new segment with an existing constrained sub-edge c–d.
+struct Crossing {
+  double t = 0.0;  ///< position along the new segment, 0 at its start
+  Point p;         ///< the crossing point, computed on c–d
+  VertexHandle c, d;
+};
+
+}  // namespace
+
+struct Triangulation::Impl {
+  Cdtp cdt;
+  int num_layers = 1;
+  std::int64_t next_id = 0;
+  /// Kind and layer mask of every inserted constraint. Sub-edges created by splits keep
+  /// their parent constraints in contexts(va, vb), so this map never needs updating.
+  std::map<ConstraintId, Mark> marks;
+
+  std::uint32_t all_layers() const {
+    return num_layers >= 32 ? ~std::uint32_t{0} : ((std::uint32_t{1} << num_layers) - 1u);
+  }
+
+  /// Inserts p (or finds the vertex already there) and gives a new vertex the next id.
+  VertexHandle insert_point(const Point& p) {
+    const VertexHandle v = cdt.insert(p);
+    if (v->info().value < 0) v->info().value = next_id++;
+    return v;
+  }
+
+  /// Gives ids to vertices CGAL made (Steiner points, intersections), in coordinate order so
+  /// that the numbering depends on the geometry only.
+  void assign_missing_ids() {
+    std::vector<VertexHandle> fresh;
+    for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
+      if (v->info().value < 0) fresh.push_back(v);
+    std::sort(fresh.begin(), fresh.end(), [](const VertexHandle& a, const VertexHandle& b) {
+      return std::make_pair(a->point().x(), a->point().y()) <
+             std::make_pair(b->point().x(), b->point().y());
+    });
+    for (const VertexHandle& v : fresh) v->info().value = next_id++;
+  }
+
+  /// Inserts the constraint a–b, records its mark and returns its id (null for a == b).
+  /// CGAL keeps a separate context per constraint even when the edge is already
+  /// constrained, so marks add up on shared edges.
+  ConstraintId add_constraint(VertexHandle a, VertexHandle b, const Mark& mark) {
+    if (a == b) return ConstraintId(nullptr);
+    const ConstraintId cid = cdt.insert_constraint(a, b);
+    if (cid != ConstraintId(nullptr)) marks[cid] = mark;
+    return cid;
+  }
+
+  /// The merged mark of the constrained sub-edge a–b.
+  Mark edge_mark(VertexHandle a, VertexHandle b) const {
+    bool first = true;
+    Mark m;
+    for (auto it = cdt.contexts_begin(a, b); it != cdt.contexts_end(a, b); ++it) {
+      const auto found = marks.find(it->id());
+      const Mark here = found == marks.end() ? Mark{} : found->second;
+      m = first ? here : merge(m, here);
+      first = false;
+    }
+    return m;
+  }
+
+  /// In-domain marks by nesting depth: crossing a boundary constraint (outline or hole)
+  /// enters or leaves the material, crossing a cut or notch does not. Needs no seed points.
+  void mark_domain() {
+    if (cdt.dimension() < 2) return;
+    std::unordered_map<FaceHandle, int, HandleHash> depth;
+    depth.reserve(cdt.number_of_faces() * 2 + 8);
+    std::deque<FaceHandle> current{cdt.infinite_face()}, next;
+    depth[cdt.infinite_face()] = 0;
+    for (int level = 0; !current.empty(); ++level) {
+      while (!current.empty()) {
+        const FaceHandle f = current.front();
+        current.pop_front();
+        f->set_in_domain(level % 2 == 1);
+        for (int i = 0; i < 3; ++i) {
+          const FaceHandle n = f->neighbor(i);
+          if (depth.count(n) != 0) continue;
+          const bool wall =
+              f->is_constrained(i) &&
+              edge_mark(f->vertex(Cdtp::cw(i)), f->vertex(Cdtp::ccw(i))).kind == EdgeKind::Boundary;
+          if (wall) {
+            // Reached later from the next level unless a path without a wall gets there first.
+            next.push_back(n);
+          } else {
+            depth[n] = level;
+            current.push_back(n);
+          }
+        }
+      }
+      for (const FaceHandle& n : next) {
+        if (depth.count(n) != 0) continue;
+        depth[n] = level + 1;
+        current.push_back(n);
+      }
+      next.clear();
+    }
+  }
+
+  /// The existing vertex nearest to p within `snap` (ties to the smaller id), or none.
+  VertexHandle nearest_within(const Point& p, double snap) const {
+    VertexHandle best;
+    double best_d2 = 0.0;
+    for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) {
+      const double d2 = CGAL::squared_distance(v->point(), p);
+      if (d2 >= snap * snap) continue;
+      if (best == VertexHandle() || d2 < best_d2 ||
+          (d2 == best_d2 && v->info().value < best->info().value)) {
+        best = v;
+        best_d2 = d2;
+      }
+    }
+    return best;
+  }
+
+  /// The end of a new segment at p: an existing vertex closer than `snap`, else the foot of
+  /// p on a constrained edge closer than `snap` (so a crack that nearly reaches a boundary or
+  /// another cut ends exactly on it instead of leaving a sliver), else a new vertex at p.
+  VertexHandle snap_or_insert(const Point& p, double snap) {
+    const VertexHandle near = nearest_within(p, snap);
+    if (near != VertexHandle()) return near;
+    VertexHandle c, d;
+    Point foot;
+    double best = snap;
+    for (auto it = cdt.subconstraints_begin(); it != cdt.subconstraints_end(); ++it) {
+      const Vec2 A = to_vec(it->first.first->point()), B = to_vec(it->first.second->point());
+      const Vec2 P = to_vec(p);
+      const double t = std::clamp((P - A).dot(B - A) / (B - A).squaredNorm(), 0.0, 1.0);
+      const Vec2 F = A + t * (B - A);
+      const double dist = (P - F).norm();
+      if (dist < best) {
+        best = dist;
+        c = it->first.first;
+        d = it->first.second;
+        foot = to_point(F);
+      }
+    }
+    if (c == VertexHandle()) return insert_point(p);
+    if (std::sqrt(CGAL::squared_distance(foot, c->point())) < snap) return c;
+    if (std::sqrt(CGAL::squared_distance(foot, d->point())) < snap) return d;
+    FaceHandle f;
+    int i = 0;
+    const VertexHandle v =
+        cdt.is_edge(c, d, f, i) ? cdt.insert(foot, Cdtp::EDGE, f, i) : cdt.insert(foot);
+    if (v->info().value < 0) v->info().value = next_id++;
+    return v;
+  }
+
+  /// Inserts the segment a–b as a chain of constraints, first splitting every constrained
+  /// sub-edge it crosses at the crossing point. Epick cannot construct intersections exactly,
+  /// so the point is computed in double on the crossed edge and inserted into that edge
+  /// topologically; a crossing closer than `snap` to an end of the crossed edge reuses that
+  /// vertex instead. Returns the vertices along the chain from a to b, including existing
+  /// vertices it passes through exactly.
+  std::vector<VertexHandle> insert_segment(VertexHandle a, VertexHandle b, const Mark& mark,
+                                           double snap) {
+    if (a == b) return {};
+    const Point pa = a->point(), pb = b->point();
+
+    // Collect proper crossings with existing constrained sub-edges.
+    std::vector<Crossing> crossings;
+    for (auto it = cdt.subconstraints_begin(); it != cdt.subconstraints_end(); ++it) {
+      const VertexHandle c = it->first.first, d = it->first.second;
+      const Point &pc = c->point(), &pd = d->point();
+      const auto oc = CGAL::orientation(pa, pb, pc), od = CGAL::orientation(pa, pb, pd);
+      const auto oa = CGAL::orientation(pc, pd, pa), ob = CGAL::orientation(pc, pd, pb);
+      if (oc == CGAL::COLLINEAR || od == CGAL::COLLINEAR || oc == od) continue;
+      if (oa == CGAL::COLLINEAR || ob == CGAL::COLLINEAR || oa == ob) continue;
+      const Vec2 A = to_vec(pa), B = to_vec(pb), C = to_vec(pc), D = to_vec(pd);
+      auto cross = [](const Vec2& u, const Vec2& w) { return u.x() * w.y() - u.y() * w.x(); };
+      const double sc = cross(B - A, C - A), sd = cross(B - A, D - A);
+      const double s = std::clamp(sc / (sc - sd), 0.0, 1.0);
+      const double ta = cross(D - C, A - C), tb = cross(D - C, B - C);
+      Crossing x;
+      x.t = ta / (ta - tb);
+      x.p = to_point(C + s * (D - C));
+      x.c = c;
+      x.d = d;
+      crossings.push_back(x);
+    }
+    std::sort(crossings.begin(), crossings.end(), [](const Crossing& x, const Crossing& y) {
+      return std::make_pair(x.t, std::make_pair(x.p.x(), x.p.y())) <
+             std::make_pair(y.t, std::make_pair(y.p.x(), y.p.y()));
+    });
+
+    // Split the crossed edges and build the chain a, crossings..., b.
+    std::vector<VertexHandle> chain{a};
+    for (const Crossing& x : crossings) {
+      VertexHandle v;
+      const double dc = std::sqrt(CGAL::squared_distance(x.p, x.c->point()));
+      const double dd = std::sqrt(CGAL::squared_distance(x.p, x.d->point()));
+      if (std::min(dc, dd) < snap) {
+        v = dc <= dd ? x.c : x.d;
+      } else {
+        FaceHandle f;
+        int i = 0;
+        v = cdt.is_edge(x.c, x.d, f, i) ? cdt.insert(x.p, Cdtp::EDGE, f, i) : cdt.insert(x.p);
+        if (v->info().value < 0) v->info().value = next_id++;
+      }
+      if (v != chain.back()) chain.push_back(v);
+    }
+    if (b != chain.back()) chain.push_back(b);
+
+    std::vector<VertexHandle> along{a};
+    for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
+      const ConstraintId cid = add_constraint(chain[k], chain[k + 1], mark);
+      if (cid == ConstraintId(nullptr)) continue;
+      for (auto v = cdt.vertices_in_constraint_begin(cid); v != cdt.vertices_in_constraint_end(cid);
+           ++v)
+        if (*v != along.back()) along.push_back(*v);
+    }
+    return along;
+  }
+};
+
+Triangulation::Triangulation(const Domain& domain, int num_layers) : impl_(new Impl) {
+  if (num_layers < 1 || num_layers > 32)
+    throw Error(ErrorKind::InvalidScene, "layers",
+                "got " + std::to_string(num_layers) + " layers, expected 1 to 32");
+  if (domain.outline.size() < 3)
+    throw Error(ErrorKind::InvalidScene, "outline",
+                "got " + std::to_string(domain.outline.size()) +
+                    " points, expected a polygon of at least 3");
+  auto check_finite = [](const Vec2& p, const std::string& where) {
+    if (!p.allFinite()) throw Error(ErrorKind::InvalidScene, where, "non-finite coordinate");
+  };
+  Impl& m = *impl_;
+  m.num_layers = num_layers;
+
+  // Closed polygons (outline, then holes) as boundary constraints, one per edge.
+  auto insert_loop = [&](const std::vector<Vec2>& loop, const std::string& where) {
+    std::vector<VertexHandle> v;
+    for (const Vec2& p : loop) {
+      check_finite(p, where);
+      v.push_back(m.insert_point(to_point(p)));
+    }
+    for (std::size_t i = 0; i < v.size(); ++i)
+      m.add_constraint(v[i], v[(i + 1) % v.size()], Mark{0, EdgeKind::Boundary});
+  };
+  insert_loop(domain.outline, "outline");
+  for (std::size_t h = 0; h < domain.holes.size(); ++h)
+    insert_loop(domain.holes[h], "holes/" + std::to_string(h));
+
+  // Notches are cut in every layer. Endpoints closer than a relative 1e-9 to an existing
+  // vertex or edge (a notch starting on the outline) land exactly on it.
+  double extent = 0.0;
+  for (const Vec2& p : domain.outline) extent = std::max(extent, p.cwiseAbs().maxCoeff());
+  const double tiny = 1e-9 * std::max(extent, 1e-300);
+  for (std::size_t n = 0; n < domain.notches.size(); ++n) {
+    const std::string where = "notches/" + std::to_string(n);
+    std::array<VertexHandle, 2> end;
+    for (int k = 0; k < 2; ++k) {
+      check_finite(domain.notches[n][k], where);
+      const Point p = to_point(domain.notches[n][k]);
+      end[k] = m.snap_or_insert(p, tiny);
+    }
+    m.insert_segment(end[0], end[1], Mark{m.all_layers(), EdgeKind::PreCut}, tiny);
+  }
+  m.assign_missing_ids();
+  m.mark_domain();
+}
+
+Triangulation::~Triangulation() = default;
+Triangulation::Triangulation(Triangulation&&) noexcept = default;
+Triangulation& Triangulation::operator=(Triangulation&&) noexcept = default;
+
+int Triangulation::num_layers() const { return impl_->num_layers; }
+
+void Triangulation::refine(const RefineOptions& options, const SizingField& h) {
+  if (!(options.max_edge > 0.0) || !std::isfinite(options.max_edge))
+    throw std::invalid_argument("Triangulation::refine: max_edge must be positive, got " +
+                                std::to_string(options.max_edge));
+  // Delaunay refinement terminates for b ≤ 0.125 (≈ 20.7°); above that it may run forever.
+  if (!(options.shape_bound_b >= 0.0 && options.shape_bound_b <= 0.125))
+    throw std::invalid_argument(
+        "Triangulation::refine: shape_bound_b must lie in [0, 0.125], got " +
+        std::to_string(options.shape_bound_b));
+  Impl& m = *impl_;
+  if (m.cdt.dimension() < 2) return;
+  m.mark_domain();
+  const SizingCriteria criteria(options.shape_bound_b, options.max_edge, h ? &h : nullptr,
+                                m.cdt.geom_traits());
+  // A new mesher every time: a mesher does not notice edits made to the triangulation since
+  // it was built.
+  CGAL::Delaunay_mesher_2<Cdtp, SizingCriteria> mesher(m.cdt, criteria);
+  mesher.init(true);  // keep our in-domain marks (holes, outline) instead of seeds
+  mesher.refine_mesh();
+  m.assign_missing_ids();
+  m.mark_domain();
+}
+
+std::vector<std::int64_t> Triangulation::insert_cut(const Vec2& a, const Vec2& b,
+                                                    std::uint32_t layer_mask,
+                                                    double snap_distance) {
+  Impl& m = *impl_;
+  if (layer_mask == 0 || (layer_mask & ~m.all_layers()) != 0)
+    throw std::invalid_argument("Triangulation::insert_cut: layer mask " +
+                                std::to_string(layer_mask) + " does not fit " +
+                                std::to_string(m.num_layers) + " layers");
+  if (!a.allFinite() || !b.allFinite())
+    throw std::invalid_argument("Triangulation::insert_cut: non-finite endpoint");
+  const double snap = std::max(0.0, snap_distance);
+
+  // Snap both endpoints, then split what the segment crosses and insert the chain.
+  std::array<VertexHandle, 2> end;
+  const std::array<Vec2, 2> p{a, b};
+  for (int k = 0; k < 2; ++k) {
+    const Point q = to_point(p[k]);
+    end[k] = m.snap_or_insert(q, snap);
+  }
+  const std::vector<VertexHandle> chain =
+      m.insert_segment(end[0], end[1], Mark{layer_mask, EdgeKind::Cut}, snap);
+  m.assign_missing_ids();
+  m.mark_domain();
+
+  std::vector<std::int64_t> ids;
+  ids.reserve(chain.size());
+  for (const VertexHandle& v : chain) ids.push_back(v->info().value);
+  return ids;
+}
+
+MaterialMesh Triangulation::extract() const {
+  const Impl& m = *impl_;
+  MaterialMesh mesh;
+  std::vector<FaceHandle> faces;
+  for (auto f = m.cdt.finite_faces_begin(); f != m.cdt.finite_faces_end(); ++f)
+    if (f->is_in_domain()) faces.push_back(f);
+
+  // Vertices touching an in-domain face, in stable-id order.
+  std::vector<VertexHandle> verts;
+  std::unordered_map<VertexHandle, int, HandleHash> row;
+  for (const FaceHandle& f : faces)
+    for (int k = 0; k < 3; ++k)
+      if (row.emplace(f->vertex(k), 0).second) verts.push_back(f->vertex(k));
+  std::sort(verts.begin(), verts.end(), [](const VertexHandle& a, const VertexHandle& b) {
+    return a->info().value < b->info().value;
+  });
+  mesh.X.resize(static_cast<Eigen::Index>(verts.size()), 2);
+  mesh.vertex_id.resize(verts.size());
+  for (std::size_t i = 0; i < verts.size(); ++i) {
+    row[verts[i]] = static_cast<int>(i);
+    mesh.X(i, 0) = verts[i]->point().x();
+    mesh.X(i, 1) = verts[i]->point().y();
+    mesh.vertex_id[i] = verts[i]->info().value;
+  }
+
+  // Faces CCW (as CGAL keeps them), rotated to start at their smallest row, sorted.
+  std::vector<std::array<int, 3>> tris;
+  tris.reserve(faces.size());
+  for (const FaceHandle& f : faces) {
+    std::array<int, 3> t{row[f->vertex(0)], row[f->vertex(1)], row[f->vertex(2)]};
+    const int first = static_cast<int>(std::min_element(t.begin(), t.end()) - t.begin());
+    std::rotate(t.begin(), t.begin() + first, t.end());
+    tris.push_back(t);
+  }
+  std::sort(tris.begin(), tris.end());
+  mesh.F.resize(static_cast<Eigen::Index>(tris.size()), 3);
+  for (std::size_t i = 0; i < tris.size(); ++i)
+    for (int k = 0; k < 3; ++k) mesh.F(i, k) = tris[i][k];
+
+  // Constrained edges next to at least one in-domain face, with merged marks.
+  for (auto e = m.cdt.finite_edges_begin(); e != m.cdt.finite_edges_end(); ++e) {
+    const FaceHandle f = e->first;
+    const int i = e->second;
+    if (!f->is_constrained(i)) continue;
+    const FaceHandle g = f->neighbor(i);
+    const bool touches = (!m.cdt.is_infinite(f) && f->is_in_domain()) ||
+                         (!m.cdt.is_infinite(g) && g->is_in_domain());
+    if (!touches) continue;
+    const VertexHandle va = f->vertex(Cdtp::cw(i)), vb = f->vertex(Cdtp::ccw(i));
+    const Mark mark = m.edge_mark(va, vb);
+    ConstrainedEdge ce;
+    ce.va = std::min(row.at(va), row.at(vb));
+    ce.vb = std::max(row.at(va), row.at(vb));
+    ce.layer_mask = mark.mask;
+    ce.kind = mark.kind;
+    mesh.edges.push_back(ce);
+  }
+  std::sort(mesh.edges.begin(), mesh.edges.end(),
+            [](const ConstrainedEdge& x, const ConstrainedEdge& y) {
+              return std::make_pair(x.va, x.vb) < std::make_pair(y.va, y.vb);
+            });
+  return mesh;
+}
+
+}  // namespace lamina

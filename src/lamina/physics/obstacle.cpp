@@ -1,0 +1,426 @@
+#include "lamina/physics/obstacle.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <tuple>
+
+#include "lamina/core/error.hpp"
+#include "lamina/core/parallel.hpp"
+
+namespace lamina {
+namespace {
+
+/// A directed edge of a face, for matching the two faces of every edge.
+struct HalfEdge {
+  int lo, hi;    ///< vertex indices, lo < hi
+  bool forward;  ///< the face runs lo → hi
+  int face, k;   ///< edge k of face
+};
+
+/// For each half-edge 3f + k, the half-edge it pairs with, or -1 when the mesh is not a
+/// closed, consistently oriented 2-manifold along that edge. Returns whether all pair up.
+bool pair_half_edges(const Triangles& F, std::vector<int>* partner) {
+  const int n = static_cast<int>(F.rows());
+  std::vector<HalfEdge> edges;
+  edges.reserve(static_cast<std::size_t>(3 * n));
+  for (int f = 0; f < n; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      edges.push_back({std::min(a, b), std::max(a, b), a < b, f, k});
+    }
+  std::sort(edges.begin(), edges.end(), [](const HalfEdge& l, const HalfEdge& r) {
+    return std::tie(l.lo, l.hi, l.face, l.k) < std::tie(r.lo, r.hi, r.face, r.k);
+  });
+  partner->assign(static_cast<std::size_t>(3 * n), -1);
+  bool closed = true;
+  std::size_t i = 0;
+  while (i < edges.size()) {
+    std::size_t j = i;
+    while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
+    if (j - i == 2 && edges[i].forward != edges[i + 1].forward) {
+      const int e0 = 3 * edges[i].face + edges[i].k, e1 = 3 * edges[i + 1].face + edges[i + 1].k;
+      (*partner)[static_cast<std::size_t>(e0)] = e1;
+      (*partner)[static_cast<std::size_t>(e1)] = e0;
+    } else {
+      closed = false;
+    }
+    i = j;
+  }
+  return closed;
+}
+
+/// The interior angle of a triangle at corner p between edges to q and r.
+double corner_angle(const Vec3& p, const Vec3& q, const Vec3& r) {
+  const Vec3 u = q - p, w = r - p;
+  return std::atan2(u.cross(w).norm(), u.dot(w));
+}
+
+/// Per-chunk totals of the contact step, added in chunk order.
+struct ContactPartial {
+  int contacts = 0;
+  Vec3 impulse = Vec3::Zero();
+  double max_penetration = 0.0;
+};
+
+}  // namespace
+
+ObstacleShape::ObstacleShape(const Obstacle& obstacle, const TriangleSoup* mesh,
+                             double shell_half_thickness)
+    : type_(obstacle.type), shell_half_thickness_(shell_half_thickness) {
+  switch (type_) {
+    case Obstacle::Type::Sphere:
+      if (!(obstacle.radius > 0.0) || !std::isfinite(obstacle.radius))
+        throw Error(ErrorKind::InvalidScene, "obstacle",
+                    "a sphere needs a positive radius, got " + std::to_string(obstacle.radius));
+      center_ = obstacle.center;
+      radius_ = obstacle.radius;
+      centroid_ = center_;
+      return;
+    case Obstacle::Type::Plane: {
+      const double len = obstacle.normal.norm();
+      if (!(len > 0.0) || !std::isfinite(len))
+        throw Error(ErrorKind::InvalidScene, "obstacle", "a plane needs a non-zero normal");
+      point_ = obstacle.point;
+      normal_ = obstacle.normal / len;
+      centroid_ = point_;
+      return;
+    }
+    case Obstacle::Type::Box:
+      if (!(obstacle.size.minCoeff() > 0.0) || !obstacle.size.allFinite())
+        throw Error(ErrorKind::InvalidScene, "obstacle", "a box needs three positive extents");
+      center_ = obstacle.center;
+      half_ = 0.5 * obstacle.size;
+      centroid_ = center_;
+      return;
+    case Obstacle::Type::Mesh:
+      break;
+  }
+
+  const std::string where = obstacle.path.empty() ? std::string("obstacle") : obstacle.path;
+  if (!mesh) throw Error(ErrorKind::InvalidScene, where, "a mesh obstacle needs its triangles");
+  if (!(shell_half_thickness >= 0.0))
+    throw Error(ErrorKind::InvalidScene, where, "the shell half-thickness must be ≥ 0");
+  const Points3& V = mesh->V;
+  if (!V.allFinite())
+    throw Error(ErrorKind::InvalidScene, where, "the mesh has non-finite vertex coordinates");
+
+  // Keep the triangles with valid indices and non-zero area; the others have no normal.
+  std::vector<int> keep;
+  for (Eigen::Index f = 0; f < mesh->F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int i = mesh->F(f, k);
+      if (i < 0 || i >= V.rows())
+        throw Error(ErrorKind::InvalidScene, where,
+                    "triangle " + std::to_string(f) + " refers to vertex " + std::to_string(i) +
+                        " of " + std::to_string(V.rows()));
+    }
+    const Vec3 a = V.row(mesh->F(f, 0)), b = V.row(mesh->F(f, 1)), c = V.row(mesh->F(f, 2));
+    const Vec3 ab = b - a, ac = c - a;
+    if (ab.cross(ac).norm() > 1e-14 * ab.norm() * ac.norm()) keep.push_back(static_cast<int>(f));
+  }
+  if (keep.empty())
+    throw Error(ErrorKind::InvalidScene, where, "the mesh has no triangle with non-zero area");
+  Triangles F(static_cast<Eigen::Index>(keep.size()), 3);
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    F.row(static_cast<Eigen::Index>(i)) = mesh->F.row(keep[i]);
+  const int nf = static_cast<int>(F.rows());
+
+  // A closed mesh is a solid; make its winding outward (positive volume).
+  std::vector<int> partner;
+  solid_ = pair_half_edges(F, &partner);
+  auto volume6 = [&]() {
+    double v6 = 0.0;
+    for (int f = 0; f < nf; ++f)
+      v6 += Vec3(V.row(F(f, 0))).dot(Vec3(V.row(F(f, 1))).cross(Vec3(V.row(F(f, 2)))));
+    return v6;
+  };
+  if (solid_ && volume6() < 0.0) {
+    F.col(1).swap(F.col(2));
+    pair_half_edges(F, &partner);
+  }
+
+  // Face normals, then the angle-weighted pseudo-normals of edges and vertices.
+  face_normal_.resize(static_cast<std::size_t>(nf));
+  vertex_normal_.assign(static_cast<std::size_t>(V.rows()), Vec3::Zero());
+  Vec3 weighted = Vec3::Zero();
+  double weight = 0.0;
+  for (int f = 0; f < nf; ++f) {
+    const Vec3 p[3] = {V.row(F(f, 0)), V.row(F(f, 1)), V.row(F(f, 2))};
+    const Vec3 n = (p[1] - p[0]).cross(p[2] - p[0]);
+    const double area2 = n.norm();
+    face_normal_[static_cast<std::size_t>(f)] = n / area2;
+    for (int k = 0; k < 3; ++k)
+      vertex_normal_[static_cast<std::size_t>(F(f, k))] +=
+          corner_angle(p[k], p[(k + 1) % 3], p[(k + 2) % 3]) * (n / area2);
+    if (solid_) {
+      // Volume centroid: each face spans a tetrahedron with the origin.
+      const double v6 = p[0].dot(p[1].cross(p[2]));
+      weighted += v6 * (p[0] + p[1] + p[2]) / 4.0;
+      weight += v6;
+    } else {
+      weighted += area2 * (p[0] + p[1] + p[2]) / 3.0;
+      weight += area2;
+    }
+  }
+  centroid_ = weighted / weight;
+  edge_normal_.resize(static_cast<std::size_t>(3 * nf));
+  for (int e = 0; e < 3 * nf; ++e) {
+    const Vec3& own = face_normal_[static_cast<std::size_t>(e / 3)];
+    const int other = partner[static_cast<std::size_t>(e)];
+    edge_normal_[static_cast<std::size_t>(e)] =
+        other < 0 ? own : Vec3(own + face_normal_[static_cast<std::size_t>(other / 3)]);
+  }
+  bvh_ = TriangleBvh(V, F);
+}
+
+double ObstacleShape::signed_distance(const RigidPose& pose, const Vec3& p, Vec3* normal) const {
+  Vec3 local_normal;
+  const double d = local_signed_distance(pose.apply_inverse(p), normal ? &local_normal : nullptr);
+  if (normal) *normal = pose.rotate(local_normal);
+  return d;
+}
+
+double ObstacleShape::local_signed_distance(const Vec3& p, Vec3* normal) const {
+  switch (type_) {
+    case Obstacle::Type::Sphere: {
+      const Vec3 r = p - center_;
+      const double len = r.norm();
+      if (normal) *normal = len > 0.0 ? Vec3(r / len) : Vec3::UnitZ();
+      return len - radius_;
+    }
+    case Obstacle::Type::Plane:
+      if (normal) *normal = normal_;
+      return (p - point_).dot(normal_);
+    case Obstacle::Type::Box: {
+      const Vec3 q = p - center_;
+      const Vec3 excess = q.cwiseAbs() - half_;
+      const Vec3 sign = q.unaryExpr([](double c) { return c < 0.0 ? -1.0 : 1.0; });
+      if (excess.maxCoeff() > 0.0) {
+        // Outside: the distance to the nearest face, edge or corner.
+        const Vec3 out = excess.cwiseMax(0.0);
+        const double d = out.norm();
+        if (normal) *normal = sign.cwiseProduct(out) / d;
+        return d;
+      }
+      // Inside: the nearest face; the lower axis wins a tie so the answer is reproducible.
+      int axis = 0;
+      for (int i = 1; i < 3; ++i)
+        if (excess[i] > excess[axis]) axis = i;
+      if (normal) *normal = sign[axis] * Vec3::Unit(axis);
+      return excess[axis];
+    }
+    case Obstacle::Type::Mesh:
+      return mesh_signed_distance(p, normal);
+  }
+  return 0.0;
+}
+
+double ObstacleShape::mesh_signed_distance(const Vec3& p, Vec3* normal) const {
+  const BvhClosestHit hit = bvh_.closest_point(p);
+  const Vec3 diff = p - hit.point;
+  const double dist = std::sqrt(hit.squared_distance);
+  const std::size_t f = static_cast<std::size_t>(hit.triangle);
+  // On the surface the direction to the closest point is noise; fall back to the normal.
+  const bool on_surface = !(dist > 1e-14 * (1.0 + p.cwiseAbs().maxCoeff()));
+  if (!solid_) {
+    if (normal) *normal = on_surface ? face_normal_[f] : Vec3(diff / dist);
+    return dist - shell_half_thickness_;
+  }
+  Vec3 pseudo;
+  switch (hit.feature.kind) {
+    case TriangleFeature::Kind::Face:
+      pseudo = face_normal_[f];
+      break;
+    case TriangleFeature::Kind::Edge:
+      pseudo = edge_normal_[3 * f + static_cast<std::size_t>(hit.feature.index)];
+      break;
+    case TriangleFeature::Kind::Vertex:
+      pseudo = vertex_normal_[static_cast<std::size_t>(
+          bvh_.triangles()(hit.triangle, hit.feature.index))];
+      break;
+  }
+  // Bærentzen & Aanæs: the angle-weighted pseudo-normal of the closest feature signs the
+  // distance correctly for any point of a closed, outward-oriented mesh.
+  const double sign = diff.dot(pseudo) >= 0.0 ? 1.0 : -1.0;
+  if (normal) *normal = on_surface ? Vec3(pseudo.normalized()) : Vec3(sign * diff / dist);
+  return sign * dist;
+}
+
+bool ObstacleShape::first_crossing(const Vec3& a, const Vec3& b, SurfaceCrossing* crossing) const {
+  const Vec3 d = b - a;
+  switch (type_) {
+    case Obstacle::Type::Sphere: {
+      // |a + t d − c|² = r²; the smaller root, written so it is stable for t near 0.
+      const Vec3 ac = a - center_;
+      const double A = d.squaredNorm(), B = ac.dot(d), C = ac.squaredNorm() - radius_ * radius_;
+      if (!(A > 0.0) || C < 0.0 || B >= 0.0) return false;
+      const double disc = B * B - A * C;
+      if (disc < 0.0) return false;
+      const double t = C / (-B + std::sqrt(disc));
+      if (t > 1.0) return false;
+      crossing->t = t;
+      crossing->point = a + t * d;
+      crossing->normal = (crossing->point - center_).normalized();
+      return true;
+    }
+    case Obstacle::Type::Plane: {
+      const double da = (a - point_).dot(normal_), db = (b - point_).dot(normal_);
+      if (da < 0.0 || db >= 0.0) return false;
+      crossing->t = da / (da - db);
+      crossing->point = a + crossing->t * d;
+      crossing->normal = normal_;
+      return true;
+    }
+    case Obstacle::Type::Box: {
+      // Slab test; the entry face is the axis that is entered last.
+      const Vec3 q = a - center_;
+      double t_enter = -std::numeric_limits<double>::infinity();
+      double t_exit = std::numeric_limits<double>::infinity();
+      int axis = -1;
+      for (int i = 0; i < 3; ++i) {
+        if (d[i] == 0.0) {
+          if (std::abs(q[i]) > half_[i]) return false;
+          continue;
+        }
+        double t0 = (-half_[i] - q[i]) / d[i], t1 = (half_[i] - q[i]) / d[i];
+        if (t0 > t1) std::swap(t0, t1);
+        if (t0 > t_enter) {
+          t_enter = t0;
+          axis = i;
+        }
+        t_exit = std::min(t_exit, t1);
+      }
+      // t_enter < 0 means a already lies within every slab, i.e. on the surface moving along
+      // it: not an entry (the end position is still checked against the margin).
+      if (axis < 0 || t_enter < 0.0 || t_enter > t_exit || t_enter > 1.0) return false;
+      crossing->t = t_enter;
+      crossing->point = a + crossing->t * d;
+      crossing->normal = (d[axis] > 0.0 ? -1.0 : 1.0) * Vec3::Unit(axis);
+      return true;
+    }
+    case Obstacle::Type::Mesh: {
+      const BvhSegmentHit hit = bvh_.first_hit(a, b);
+      if (hit.triangle < 0) return false;
+      const Vec3& n = face_normal_[static_cast<std::size_t>(hit.triangle)];
+      const double dn = d.dot(n);
+      // A solid's first crossing must be an entry; an exit means a started inside.
+      if (solid_ && dn >= 0.0) return false;
+      crossing->t = hit.t;
+      crossing->point = hit.point;
+      crossing->normal = dn < 0.0 ? n : Vec3(-n);
+      return true;
+    }
+  }
+  return false;
+}
+
+ContactResult resolve_contacts(const ObstacleShape& shape, const RigidPose& pose_start,
+                               const RigidPose& pose_end, const Vec3& obstacle_velocity,
+                               double friction, double margin, double dt, const Points3& x_start,
+                               Points3& x, Points3& v, const std::vector<double>& mass,
+                               const std::vector<char>& pinned) {
+  const std::ptrdiff_t n = x.rows();
+  if (x_start.rows() != n || v.rows() != n || static_cast<std::ptrdiff_t>(mass.size()) != n ||
+      static_cast<std::ptrdiff_t>(pinned.size()) != n)
+    throw Error(ErrorKind::Simulation, "resolve_contacts",
+                "x_start, x, v, mass and pinned must all have one entry per node");
+  if (!(dt > 0.0) || !(margin >= 0.0) || !(friction >= 0.0))
+    throw Error(ErrorKind::Simulation, "resolve_contacts",
+                "needs dt > 0, margin ≥ 0 and friction ≥ 0");
+
+  // An open shell's distances are measured from its mid-surface, its faces sit at ±shell.
+  const double shell_offset = shape.is_solid() ? 0.0 : shape.shell_half_thickness();
+  const double reach = margin + shell_offset;
+
+  // One node: moves it out and updates its velocity and the chunk totals if in contact.
+  auto treat = [&](std::ptrdiff_t i, ContactPartial& total) {
+    if (pinned[static_cast<std::size_t>(i)]) return;
+    const Vec3 local_start = pose_start.apply_inverse(x_start.row(i).transpose());
+    const Vec3 local_end = pose_end.apply_inverse(x.row(i).transpose());
+
+    // Tunnelling first: a path that crosses into the body goes back to the side it came
+    // from, onto the tangent plane at the crossing (outside a convex body), pushed out by
+    // the margin.
+    Vec3 target, normal;
+    double depth = 0.0;
+    bool contact = false;
+    SurfaceCrossing crossing;
+    const bool start_outside =
+        !shape.is_solid() || shape.local_signed_distance(local_start, nullptr) >= 0.0;
+    if (start_outside && shape.first_crossing(local_start, local_end, &crossing)) {
+      const double height = (local_end - crossing.point).dot(crossing.normal);
+      if (height < reach) {
+        contact = true;
+        normal = crossing.normal;
+        depth = std::max(0.0, shell_offset - height);
+        target = local_end + (reach - height) * normal;
+        // On a non-convex mesh the tangent plane may cut the body elsewhere: then the
+        // crossing point itself is the safe place.
+        if (shape.local_signed_distance(target, nullptr) < margin - 1e-9 * std::max(margin, 1e-3))
+          target = crossing.point + reach * normal;
+      }
+    }
+    if (!contact) {
+      Vec3 n_end;
+      const double d_end = shape.local_signed_distance(local_end, &n_end);
+      if (d_end < margin) {
+        contact = true;
+        normal = n_end;
+        depth = std::max(0.0, -d_end);
+        target = local_end + (margin - d_end) * normal;
+      }
+    }
+    if (!contact) return;
+
+    // A few more normal projections settle nodes near concave features or edges.
+    for (int it = 0; it < 4; ++it) {
+      Vec3 n_now;
+      const double d_now = shape.local_signed_distance(target, &n_now);
+      if (d_now >= margin) break;
+      target += (margin - d_now) * n_now;
+      normal = n_now;
+    }
+    x.row(i) = pose_end.apply(target).transpose();
+
+    // Velocity response relative to the body's linear velocity only: its angular velocity
+    // is ignored, so the ω × r surface speed of a spinning body does not drag the sheet.
+    const Vec3 n_world = pose_end.rotate(normal);
+    const Vec3 v_old = v.row(i).transpose();
+    const Vec3 v_rel = v_old - obstacle_velocity;
+    const double vn = v_rel.dot(n_world);
+    Vec3 v_new = v_old;
+    if (vn < 0.0) {
+      // Inelastic: the approaching normal speed is removed; Coulomb friction takes up to
+      // μ·|Δv_n| of tangential speed and never reverses it.
+      const Vec3 v_tan = v_rel - vn * n_world;
+      const double speed = v_tan.norm();
+      const double keep = speed > 0.0 ? std::max(0.0, 1.0 - friction * (-vn) / speed) : 0.0;
+      v_new = obstacle_velocity + keep * v_tan;
+      v.row(i) = v_new.transpose();
+    }
+    total.contacts += 1;
+    total.impulse += mass[static_cast<std::size_t>(i)] * (v_new - v_old);
+    total.max_penetration = std::max(total.max_penetration, depth);
+  };
+
+  // Fixed chunks, summed in chunk order: the same bits for any number of threads.
+  const std::ptrdiff_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<ContactPartial> partial(static_cast<std::size_t>(chunks));
+  tbb::parallel_for(std::ptrdiff_t(0), chunks, [&](std::ptrdiff_t c) {
+    const std::ptrdiff_t lo = c * kChunk, hi = std::min(n, lo + kChunk);
+    ContactPartial& total = partial[static_cast<std::size_t>(c)];
+    for (std::ptrdiff_t i = lo; i < hi; ++i) treat(i, total);
+  });
+  ContactResult result;
+  for (const ContactPartial& p : partial) {
+    result.contacts += p.contacts;
+    result.impulse += p.impulse;
+    result.max_penetration = std::max(result.max_penetration, p.max_penetration);
+  }
+  return result;
+}
+
+}  // namespace lamina

@@ -1,0 +1,110 @@
+#pragma once
+/// Obstacle geometry and sheet–obstacle contact (DESIGN §5.3): signed distances to spheres,
+/// planes, boxes and triangle meshes, and the contact step that leaves no sheet node inside
+/// an obstacle at the end of a substep.
+#include <vector>
+
+#include "lamina/core/types.hpp"
+#include "lamina/geometry/triangle_soup.hpp"
+#include "lamina/physics/bvh.hpp"
+#include "lamina/physics/rigid_pose.hpp"
+#include "lamina/scene/scene.hpp"
+
+namespace lamina {
+
+/// Where a segment (in the shape's local frame) first crosses into an obstacle: for a
+/// solid its surface, for an open mesh its mid-surface.
+struct SurfaceCrossing {
+  double t = 0.0;              ///< segment parameter in [0, 1]
+  Vec3 point = Vec3::Zero();   ///< local crossing point
+  Vec3 normal = Vec3::Zero();  ///< local unit normal facing the segment's start
+};
+
+/// The geometry of one obstacle in its local frame, which is the world frame at t = 0:
+/// a pose maps it to where the obstacle is now.
+///  - sphere: `center`, `radius`;
+///  - plane: `point`, unit `normal`; the solid is the half-space behind the normal;
+///  - box: axis-aligned in the local frame, centred at `center`, full extents `size`;
+///  - mesh: triangles with a BVH. A closed, consistently oriented mesh is a solid (its
+///    winding is made outward) signed by angle-weighted pseudo-normals; any other mesh is an
+///    open shell of half-thickness `shell_half_thickness`: distance |d| − half-thickness.
+class ObstacleShape {
+ public:
+  /// Builds the shape of `obstacle`; a mesh obstacle needs `mesh` (V |V|×3, F |F|×3, e.g.
+  /// from read_obj). Zero-area triangles are dropped. Throws Error(InvalidScene) naming
+  /// obstacle.path for a mesh with no usable triangles or bad indices, and for a
+  /// non-positive radius or box size.
+  explicit ObstacleShape(const Obstacle& obstacle, const TriangleSoup* mesh = nullptr,
+                         double shell_half_thickness = 0.0);
+
+  Obstacle::Type type() const { return type_; }
+  /// True for sphere, plane, box and closed meshes; false for open meshes.
+  bool is_solid() const { return solid_; }
+  /// A reference point of the body in its local frame: sphere or box centre, the plane's
+  /// point, a mesh's volume centroid (closed) or area centroid (open). Keyframe pivots
+  /// default to it.
+  Vec3 centroid() const { return centroid_; }
+  /// Half-thickness of an open mesh's shell (m); 0 for solids.
+  double shell_half_thickness() const { return solid_ ? 0.0 : shell_half_thickness_; }
+  /// The mesh's BVH (empty for analytic shapes), in the local frame.
+  const TriangleBvh& bvh() const { return bvh_; }
+
+  /// Signed distance from world point p to the obstacle at `pose` (negative inside), and
+  /// if `normal` is not null the outward unit normal there (the distance's gradient) in
+  /// world coordinates.
+  double signed_distance(const RigidPose& pose, const Vec3& p, Vec3* normal) const;
+  /// The same in the local frame.
+  double local_signed_distance(const Vec3& p, Vec3* normal) const;
+
+  /// The first crossing of the local segment a → b into the obstacle, given that a is not
+  /// inside a solid: entry into a solid's surface, or any crossing of an open mesh's
+  /// mid-surface. False if there is none.
+  bool first_crossing(const Vec3& a, const Vec3& b, SurfaceCrossing* crossing) const;
+
+ private:
+  double mesh_signed_distance(const Vec3& p, Vec3* normal) const;
+
+  Obstacle::Type type_;
+  bool solid_ = true;
+  Vec3 center_ = Vec3::Zero();
+  double radius_ = 0.0;
+  Vec3 point_ = Vec3::Zero();
+  Vec3 normal_ = Vec3::UnitZ();
+  Vec3 half_ = Vec3::Zero();
+  double shell_half_thickness_ = 0.0;
+  Vec3 centroid_ = Vec3::Zero();
+  TriangleBvh bvh_;
+  std::vector<Vec3> face_normal_;    ///< |F| unit normals (outward for solids)
+  std::vector<Vec3> edge_normal_;    ///< 3|F|: pseudo-normal of edge k of face f at 3f + k
+  std::vector<Vec3> vertex_normal_;  ///< |V| angle-weighted pseudo-normals
+};
+
+/// What one contact step did.
+struct ContactResult {
+  int contacts = 0;             ///< nodes that were moved or had their velocity changed
+  Vec3 impulse = Vec3::Zero();  ///< Σ mᵢ Δvᵢ received by the sheet (N·s); the body gets −impulse
+  double max_penetration = 0.0;  ///< deepest a node was below the surface before projection
+                                 ///< (m; measured on the side it came from)
+};
+
+/// Sheet–obstacle contact for one substep. For every node i with pinned[i] == 0:
+///  - the path x_start(i) → x(i) is taken into the obstacle's local frame with pose_start⁻¹
+///    and pose_end⁻¹ respectively, so the relative motion of a moving body is what is tested;
+///  - if that path crosses into the obstacle (tunnelling through a thin box, a plane or a
+///    mesh included), x(i) is put back on the side it came from, on the tangent plane of the
+///    crossing point pushed out by `margin`; otherwise, if x(i) ends within `margin` of the
+///    obstacle at pose_end, it is projected along the normal to distance `margin`;
+///  - the velocity relative to `obstacle_velocity` loses its approaching normal component
+///    (inelastic), and its tangential part shrinks by friction·|Δv_n|, not past zero.
+/// Afterwards every treated node is at signed distance ≥ margin at pose_end (exactly so for
+/// the analytic shapes; for meshes up to features narrower than the margin).
+/// x_start, x, v are |N|×3 world arrays; mass and pinned have |N| entries; dt > 0 is the
+/// substep (s), so −impulse / dt is the mean contact force on the body. Parallel over
+/// nodes with results independent of the thread count.
+ContactResult resolve_contacts(const ObstacleShape& shape, const RigidPose& pose_start,
+                               const RigidPose& pose_end, const Vec3& obstacle_velocity,
+                               double friction, double margin, double dt, const Points3& x_start,
+                               Points3& x, Points3& v, const std::vector<double>& mass,
+                               const std::vector<char>& pinned);
+
+}  // namespace lamina
