@@ -1,1 +1,135 @@
-int main() { return 0; }
+// The lamina command line: parses arguments, calls the library, maps errors to exit codes
+// (DESIGN §6.1). Everything else lives in the library.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "lamina/core/atomic_file.hpp"
+#include "lamina/core/error.hpp"
+#include "lamina/core/version.hpp"
+#include "lamina/scene/scene_io.hpp"
+#include "lamina/sim/runner.hpp"
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void on_signal(int) { g_interrupted.store(true); }
+
+int fail(const lamina::Error& e) {
+  std::fprintf(stderr, "lamina: %s\n", e.what());
+  return e.exit_code();
+}
+
+/// `lamina info OUT`: a short summary of a run folder.
+int info(const std::filesystem::path& out) {
+  const auto manifest = nlohmann::json::parse(lamina::read_file(out / "manifest.json"));
+  std::printf("run      %s\n", out.string().c_str());
+  std::printf("scene    %s (hash %s)\n", manifest.value("scene_name", "?").c_str(),
+              manifest.value("scene_hash", "?").c_str());
+  std::printf("lamina   %s (%s)\n", manifest.value("lamina_version", "?").c_str(),
+              manifest.value("git_hash", "?").c_str());
+  std::printf("frames   %zu written of %d planned, %d layer(s), %d thread(s)\n",
+              manifest["frames"].size(), manifest.value("frames_planned", 0), manifest.value("layers", 0),
+              manifest.value("threads", 0));
+  const auto summary_path = out / "summary.json";
+  if (std::filesystem::exists(summary_path)) {
+    const auto s = nlohmann::json::parse(lamina::read_file(summary_path));
+    std::printf("status   %s%s%s\n", s.value("status", "?").c_str(), s.value("reason", "").empty() ? "" : ": ",
+                s.value("reason", "").c_str());
+    std::printf("mesh     %d triangles, %d vertices\n", s.value("triangles", 0), s.value("vertices", 0));
+    std::printf("wall     %.2f s\n", s.value("wall_s", 0.0));
+  } else {
+    std::printf("status   running or killed (no summary.json)\n");
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"lamina — simulates how thin plates (paper, foil, leather, layered board) tear"};
+  app.set_version_flag("--version", lamina::version() + " (" + lamina::git_hash() + ")");
+  app.require_subcommand(1);
+
+  lamina::RunRequest req;
+  std::string scene_path, out, progress = "auto";
+  int frames = 0;
+  std::uint64_t seed = 0;
+  auto* run = app.add_subcommand("run", "simulate a scene into an output folder");
+  run->add_option("scene", scene_path, "scene file (JSON)")->required();
+  run->add_option("-o,--out", out, "output folder (default out/<scene name>)");
+  run->add_option("--frames", frames, "number of frames (overrides time.frames)")->check(CLI::PositiveNumber);
+  run->add_option("--threads", req.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--seed", seed, "random seed (overrides the scene's)");
+  run->add_option("--set", req.overrides, "override a scene field: PATH=VALUE (repeatable)");
+  run->add_option("--progress", progress, "progress on stderr")
+      ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}));
+  run->add_flag("--force", req.force, "replace an existing output folder");
+
+  auto* validate = app.add_subcommand("validate", "check a scene and print it with every default filled in");
+  std::string validate_path;
+  std::vector<std::string> validate_sets;
+  validate->add_option("scene", validate_path, "scene file (JSON)")->required();
+  validate->add_option("--set", validate_sets, "override a scene field: PATH=VALUE (repeatable)");
+
+  auto* info_cmd = app.add_subcommand("info", "summarise a run folder");
+  std::string info_path;
+  info_cmd->add_option("out", info_path, "run folder")->required();
+
+  auto* schema = app.add_subcommand("schema", "print the scene reference as JSON");
+  bool markdown = false;
+  schema->add_flag("--markdown", markdown, "print it as the Markdown page docs/scene.md");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : static_cast<int>(lamina::ErrorKind::Usage);
+  }
+
+  try {
+    if (*run) {
+      req.scene_path = scene_path;
+      if (!out.empty()) req.out = out;
+      if (frames > 0) req.frames = frames;
+      if (run->count("--seed")) req.seed = seed;
+      req.progress = progress == "bar"     ? lamina::ProgressMode::Bar
+                     : progress == "plain" ? lamina::ProgressMode::Plain
+                     : progress == "json"  ? lamina::ProgressMode::Json
+                     : progress == "none"  ? lamina::ProgressMode::None
+                                           : lamina::ProgressMode::Auto;
+      req.argv.assign(argv, argv + argc);
+      req.interrupt = &g_interrupted;
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      const lamina::RunOutcome r = lamina::run_scene(req);
+      if (r.exit_code != 0) std::fprintf(stderr, "lamina: %s\n", r.reason.c_str());
+      else std::fprintf(stderr, "lamina: wrote %d frames to %s\n", r.frames_done, r.out.string().c_str());
+      return r.exit_code;
+    }
+    if (*validate) {
+      const lamina::Scene s = lamina::load_scene(validate_path, validate_sets);
+      std::cout << lamina::scene_to_json(s).dump(2) << "\n";
+      return 0;
+    }
+    if (*info_cmd) return info(info_path);
+    if (*schema) {
+      if (markdown) std::cout << lamina::scene_reference_markdown();
+      else std::cout << lamina::scene_schema().dump(2) << "\n";
+      return 0;
+    }
+  } catch (const lamina::Error& e) {
+    return fail(e);
+  } catch (const nlohmann::json::exception& e) {
+    std::fprintf(stderr, "lamina: %s\n", e.what());
+    return static_cast<int>(lamina::ErrorKind::Io);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lamina: internal error: %s\n", e.what());
+    return static_cast<int>(lamina::ErrorKind::Simulation);
+  }
+  return 0;
+}

@@ -1,0 +1,41 @@
+#include "lamina/sim/frame_stats.hpp"
+
+namespace lamina {
+namespace {
+nlohmann::ordered_json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+}  // namespace
+
+nlohmann::ordered_json to_json(const FrameStats& s) {
+  nlohmann::ordered_json j;
+  j["frame"] = s.frame;
+  j["time"] = s.time;
+  j["wall_ms"] = s.wall_ms;
+  j["stage_ms"] = {{"remesh", s.remesh_ms}, {"dynamics", s.dynamics_ms}, {"fracture", s.fracture_ms},
+                   {"output", s.output_ms}};
+  j["triangles"] = s.triangles;
+  j["vertices"] = s.vertices;
+  j["nodes"] = s.nodes;
+  j["cuts"] = s.cuts;
+  j["new_cuts"] = s.new_cuts;
+  j["fragments"] = s.fragments;
+  j["springs_alive"] = s.springs_alive;
+  j["pcg_iterations"] = s.pcg_iterations;
+  j["pcg_unconverged"] = s.pcg_unconverged;
+  j["kinetic_energy"] = s.kinetic_energy;
+  j["elastic_energy"] = s.elastic_energy;
+  j["min_angle_deg"] = s.min_angle_deg;
+  j["max_stretch"] = s.max_stretch;
+  j["contacts"] = s.contacts;
+  auto& hf = j["handle_forces"] = nlohmann::ordered_json::array();
+  for (const Vec3& f : s.handle_forces) hf.push_back(vec(f));
+  auto& ob = j["obstacles"] = nlohmann::ordered_json::array();
+  for (const ObstacleStats& o : s.obstacles) {
+    nlohmann::ordered_json r = nlohmann::ordered_json::array();
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) r.push_back(o.rotation(a, b));
+    ob.push_back({{"position", vec(o.position)}, {"velocity", vec(o.velocity)}, {"rotation", r}});
+  }
+  return j;
+}
+
+}  // namespace lamina

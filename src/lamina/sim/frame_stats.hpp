@@ -1,0 +1,42 @@
+#pragma once
+/// One line of stats.jsonl (DESIGN §6.3).
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "lamina/core/types.hpp"
+
+namespace lamina {
+
+struct ObstacleStats {
+  Vec3 position = Vec3::Zero();  ///< world position of the obstacle's t = 0 reference point
+  Vec3 velocity = Vec3::Zero();
+  Mat3 rotation = Mat3::Identity();
+};
+
+struct FrameStats {
+  int frame = 0;
+  double time = 0.0;
+  double wall_ms = 0.0;
+  double remesh_ms = 0.0, dynamics_ms = 0.0, fracture_ms = 0.0, output_ms = 0.0;
+  int triangles = 0;
+  int vertices = 0;
+  std::vector<int> nodes;      ///< per layer
+  std::vector<int> cuts;       ///< cut edges per layer (cracks and notches)
+  int new_cuts = 0;
+  std::vector<int> fragments;  ///< connected pieces per layer
+  int springs_alive = 0;
+  long pcg_iterations = 0;     ///< summed over the frame's substeps
+  int pcg_unconverged = 0;     ///< substeps whose solve stopped at the iteration cap
+  double kinetic_energy = 0.0;
+  double elastic_energy = 0.0;
+  double min_angle_deg = 0.0;
+  double max_stretch = 1.0;
+  std::vector<Vec3> handle_forces;  ///< force each handle applies to the sheet, N
+  std::vector<ObstacleStats> obstacles;
+  int contacts = 0;            ///< node–obstacle contacts over the frame
+};
+
+/// The stats line as JSON (keys in the contract's order, numbers as computed).
+nlohmann::ordered_json to_json(const FrameStats& s);
+
+}  // namespace lamina

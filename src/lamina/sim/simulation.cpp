@@ -1,0 +1,314 @@
+#include "lamina/sim/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "lamina/core/error.hpp"
+#include "lamina/core/parallel.hpp"
+#include "lamina/geometry/obj_reader.hpp"
+#include "lamina/mesh/mesh_edges.hpp"
+#include "lamina/sim/keyframes.hpp"
+
+namespace lamina {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+StrainLimitOptions limit_options(const Scene& s) {
+  StrainLimitOptions o;
+  o.stretch_lo = s.solver.strain_limit.x();
+  o.stretch_hi = s.solver.strain_limit.y();
+  o.max_fold_rad = s.solver.bend_limit_deg * M_PI / 180.0;
+  o.spring_lo = s.sheet.spring_limit.x();
+  o.spring_hi = s.sheet.spring_limit.y();
+  o.max_iterations = s.solver.strain_limit_iterations;
+  return o;
+}
+
+std::string node_where(int frame, int substep, const char* stage) {
+  return "frame " + std::to_string(frame) + ", substep " + std::to_string(substep) + ", stage " + stage;
+}
+
+}  // namespace
+
+Domain sheet_domain(const Scene& scene) {
+  Domain d;
+  d.outline = scene.sheet.outline;
+  d.holes = scene.sheet.holes;
+  d.notches = scene.sheet.notches;
+  return d;
+}
+
+SizingField initial_sizing(const Scene& scene) {
+  const MeshOptions m = scene.mesh;
+  if (!m.adaptive) return [h = m.min_edge](const Vec2&) { return h; };
+  std::vector<Vec2> tips;
+  for (const auto& n : scene.sheet.notches) {
+    tips.push_back(n[0]);
+    tips.push_back(n[1]);
+  }
+  if (tips.empty()) return [h = m.max_edge](const Vec2&) { return h; };
+  return [m, tips](const Vec2& p) {
+    double d = std::numeric_limits<double>::infinity();
+    for (const Vec2& t : tips) d = std::min(d, (p - t).norm());
+    return std::min(m.max_edge, m.min_edge + m.gradation * d);
+  };
+}
+
+Simulation::Simulation(Scene scene)
+    : scene_(std::move(scene)),
+      triangulation_(sheet_domain(scene_), static_cast<int>(scene_.sheet.layers.size())) {
+  // Mesh the sheet in material space.
+  RefineOptions ro;
+  ro.max_edge = scene_.mesh.adaptive ? scene_.mesh.max_edge : scene_.mesh.min_edge;
+  const double sin_min = std::sin(scene_.mesh.min_angle_deg * M_PI / 180.0);
+  ro.shape_bound_b = sin_min * sin_min;
+  triangulation_.refine(ro, initial_sizing(scene_));
+  rebuild_topology();
+
+  // Place every layer: layer L sits L·Δ below the top one along the sheet normal.
+  const int N = model_.num_nodes();
+  state_.x.resize(N, 3);
+  state_.v = Points3::Zero(N, 3);
+  for (int n = 0; n < N; ++n) {
+    const Vec2 uv = mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(n)]);
+    const double offset = -scene_.sheet.layer_gap * model_.node_layer[static_cast<std::size_t>(n)];
+    state_.x.row(n) = place(scene_.sheet.placement, uv, offset).transpose();
+  }
+  resolve_handles();
+
+  // Obstacles: shapes in their t = 0 frame, then posed at t = 0.
+  double thickness = 0.0;
+  for (int l = 0; l < model_.num_layers(); ++l) thickness += model_.materials[static_cast<std::size_t>(l)].elastic.thickness;
+  thickness += scene_.sheet.layer_gap * (model_.num_layers() - 1);
+  // Contact keeps nodes a little off the surface so the rendered sheet does not z-fight.
+  contact_margin_ = std::max(5e-4, 2.0 * thickness);
+  for (const Obstacle& o : scene_.obstacles) {
+    std::shared_ptr<ObstacleShape> shape;
+    if (o.type == Obstacle::Type::Mesh) {
+      const TriangleSoup soup = read_obj(o.path);
+      shape = std::make_shared<ObstacleShape>(o, &soup, contact_margin_);
+    } else {
+      shape = std::make_shared<ObstacleShape>(o);
+    }
+    ObstacleState st;
+    st.shape = shape;
+    st.velocity = o.dynamic ? o.velocity : Vec3::Zero();
+    obstacles_.push_back(st);
+    obstacle_reference_.push_back(shape->centroid());
+  }
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    if (!scene_.obstacles[k].dynamic) obstacles_[k].pose = obstacle_pose(k, 0.0);
+  }
+}
+
+void Simulation::rebuild_topology() {
+  mesh_ = triangulation_.extract();
+  layers_.clear();
+  for (int l = 0; l < static_cast<int>(scene_.sheet.layers.size()); ++l)
+    layers_.push_back(build_layer_topology(mesh_, l));
+  model_ = build_sheet_model(scene_, mesh_, layers_);
+  integrator_ = std::make_unique<Integrator>(model_);
+  limiter_ = std::make_unique<StrainLimiter>(model_, *integrator_);
+}
+
+void Simulation::resolve_handles() {
+  const int N = model_.num_nodes();
+  pinned_.assign(static_cast<std::size_t>(N), 0);
+  node_handle_.assign(static_cast<std::size_t>(N), -1);
+  handles_.clear();
+  for (std::size_t h = 0; h < scene_.handles.size(); ++h) {
+    const Handle& spec = scene_.handles[h];
+    HandleState hs;
+    for (int n = 0; n < N; ++n) {
+      const int layer = model_.node_layer[static_cast<std::size_t>(n)];
+      if (!spec.layers.empty() && std::find(spec.layers.begin(), spec.layers.end(), layer) == spec.layers.end())
+        continue;
+      // A node held by an earlier handle stays with it.
+      if (node_handle_[static_cast<std::size_t>(n)] >= 0) continue;
+      if (!spec.region.contains(mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(n)]))) continue;
+      hs.nodes.push_back(n);
+      node_handle_[static_cast<std::size_t>(n)] = static_cast<int>(h);
+      pinned_[static_cast<std::size_t>(n)] = 1;
+    }
+    hs.rest.resize(static_cast<Eigen::Index>(hs.nodes.size()), 3);
+    for (std::size_t i = 0; i < hs.nodes.size(); ++i) hs.rest.row(static_cast<Eigen::Index>(i)) = state_.x.row(hs.nodes[i]);
+    // The default pivot: the region's centre on the top layer at t = 0.
+    const Vec2 c = spec.region.kind == Region::Kind::Box ? Vec2(0.5 * (spec.region.box[0] + spec.region.box[1]))
+                                                         : spec.region.center;
+    hs.pivot = place(scene_.sheet.placement, c);
+    handles_.push_back(std::move(hs));
+  }
+}
+
+RigidPose Simulation::obstacle_pose(std::size_t k, double t) const {
+  return pose_at(scene_.obstacles[k].keyframes, t, obstacle_reference_[k]);
+}
+
+void Simulation::check_finite(const char* stage) const {
+  const int N = model_.num_nodes();
+  for (int n = 0; n < N; ++n) {
+    if (!state_.x.row(n).allFinite() || !state_.v.row(n).allFinite()) {
+      const Vec2 uv = mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(n)]);
+      throw Error(ErrorKind::Simulation, node_where(frame_ + 1, substep_count_, stage),
+                  "non-finite state at node " + std::to_string(n) + " (layer " +
+                      std::to_string(model_.node_layer[static_cast<std::size_t>(n)]) + ", material point (" +
+                      std::to_string(uv.x()) + ", " + std::to_string(uv.y()) + "))");
+    }
+  }
+}
+
+void Simulation::substep(double t0, double dt, FrameStats& stats) {
+  const double t1 = t0 + dt;
+  const int N = model_.num_nodes();
+
+  // Handle targets at the end of the step.
+  Points3 target = Points3::Zero(N, 3);
+  for (std::size_t h = 0; h < handles_.size(); ++h) {
+    const HandleState& hs = handles_[h];
+    const RigidPose pose = pose_at(scene_.handles[h].keyframes, t1, hs.pivot);
+    for (std::size_t i = 0; i < hs.nodes.size(); ++i)
+      target.row(hs.nodes[i]) = pose.apply(hs.rest.row(static_cast<Eigen::Index>(i)).transpose()).transpose();
+  }
+
+  // Implicit membrane, springs, damping, gravity (and bending unless explicit).
+  const Points3 x_start = state_.x;
+  StepOptions so;
+  so.dt = dt;
+  so.gravity = scene_.gravity;
+  so.implicit_bending = scene_.solver.bending == SolverOptions::Bending::Implicit;
+  so.pcg_tolerance = scene_.solver.pcg_tolerance;
+  so.pcg_max_iterations = scene_.solver.pcg_max_iterations;
+  Points3 reaction;
+  const StepReport rep = integrator_->step(model_, state_, pinned_, target, so, reaction);
+  stats.pcg_iterations += rep.pcg.iterations;
+  if (rep.pcg.breakdown)
+    throw Error(ErrorKind::Simulation, node_where(frame_ + 1, substep_count_, "dynamics"),
+                "the velocity solve broke down (PCG met non-positive curvature; relative residual " +
+                    std::to_string(rep.pcg.relative_residual) + ")");
+  if (!rep.pcg.converged) ++stats.pcg_unconverged;
+  check_finite("dynamics");
+  for (std::size_t h = 0; h < handles_.size(); ++h) {
+    Vec3 f = Vec3::Zero();
+    for (int n : handles_[h].nodes) f += reaction.row(n).transpose();
+    // The frame reports the mean over its substeps.
+    stats.handle_forces[h] += f / scene_.time.substeps;
+  }
+
+  if (!so.implicit_bending) {
+    integrator_->explicit_bending(model_, state_, pinned_, dt);
+    check_finite("bending");
+  }
+
+  // Strain limiting of stretch, folds and springs.
+  const StrainLimitReport lim = limiter_->apply(model_, state_.x, state_.v, pinned_, limit_options(scene_), dt);
+  stats.max_stretch = lim.max_stretch;
+
+  // Obstacles move (dynamic ones under gravity), then push the sheet out; the sheet pushes back.
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    const Obstacle& spec = scene_.obstacles[k];
+    ObstacleState& ob = obstacles_[k];
+    const RigidPose start = ob.pose;
+    RigidPose end;
+    Vec3 vel;
+    if (spec.dynamic) {
+      ob.velocity += dt * scene_.gravity;
+      end = start;
+      end.translation += dt * ob.velocity;
+      vel = ob.velocity;
+    } else {
+      end = obstacle_pose(k, t1);
+      vel = (end.apply(obstacle_reference_[k]) - start.apply(obstacle_reference_[k])) / dt;
+    }
+    const ContactResult c = resolve_contacts(*ob.shape, start, end, vel, spec.friction, contact_margin_, dt,
+                                             x_start, state_.x, state_.v, model_.mass, pinned_);
+    stats.contacts += c.contacts;
+    if (spec.dynamic) ob.velocity -= c.impulse / spec.mass;
+    ob.pose = end;
+    if (!spec.dynamic) ob.velocity = vel;
+  }
+  check_finite("collisions");
+
+  // Springs stretched past the break ratio break for good.
+  for (Spring& s : model_.springs) {
+    if (s.alive && (state_.x.row(s.a) - state_.x.row(s.b)).norm() > scene_.sheet.spring_break * s.rest_length)
+      s.alive = false;
+  }
+  ++substep_count_;
+}
+
+FrameStats Simulation::advance_frame() {
+  const auto t_frame = Clock::now();
+  FrameStats stats;
+  stats.handle_forces.assign(handles_.size(), Vec3::Zero());
+  const double dt = scene_.time.dt();
+  const auto t_dyn = Clock::now();
+  for (int k = 0; k < scene_.time.substeps; ++k) {
+    const double t0 = (frame_ * scene_.time.substeps + k) * dt;
+    substep(t0, dt, stats);
+  }
+  stats.dynamics_ms = ms_since(t_dyn);
+  ++frame_;
+  time_ = frame_ / scene_.time.fps;
+  // Fracture and adaptive remeshing (Algorithm 1's RE_MESH and cut loop) join here.
+  FrameStats m = measure();
+  m.pcg_iterations = stats.pcg_iterations;
+  m.pcg_unconverged = stats.pcg_unconverged;
+  m.handle_forces = stats.handle_forces;
+  m.contacts = stats.contacts;
+  m.dynamics_ms = stats.dynamics_ms;
+  m.wall_ms = ms_since(t_frame);
+  return m;
+}
+
+FrameStats Simulation::measure() const {
+  FrameStats s;
+  s.frame = frame_;
+  s.time = time_;
+  s.triangles = mesh_.num_faces();
+  s.vertices = mesh_.num_vertices();
+  for (int l = 0; l < static_cast<int>(layers_.size()); ++l) {
+    s.nodes.push_back(layers_[static_cast<std::size_t>(l)].num_nodes());
+    int cuts = 0;
+    for (const ConstrainedEdge& e : mesh_.edges) cuts += is_cut_in_layer(e, l) ? 1 : 0;
+    s.cuts.push_back(cuts);
+    s.fragments.push_back(count_fragments(mesh_, layers_[static_cast<std::size_t>(l)]));
+  }
+  for (const Spring& sp : model_.springs) s.springs_alive += sp.alive ? 1 : 0;
+  s.kinetic_energy = 0.5 * parallel_sum(model_.num_nodes(), [&](std::ptrdiff_t n) {
+    return model_.mass[static_cast<std::size_t>(n)] * state_.v.row(n).squaredNorm();
+  });
+  s.elastic_energy = integrator_->elastic_energy(model_, state_.x);
+  s.min_angle_deg = mesh_.min_angle_deg();
+  s.max_stretch = StrainLimiter::stretch_range(model_, state_.x).y();
+  s.handle_forces.assign(handles_.size(), Vec3::Zero());
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    ObstacleStats o;
+    o.position = obstacles_[k].pose.apply(obstacle_reference_[k]);
+    o.velocity = obstacles_[k].velocity;
+    o.rotation = obstacles_[k].pose.rotation;
+    s.obstacles.push_back(o);
+  }
+  return s;
+}
+
+LayerFrame Simulation::layer_frame(int layer) const {
+  const int off = model_.node_offset[static_cast<std::size_t>(layer)];
+  const int n = model_.node_offset[static_cast<std::size_t>(layer) + 1] - off;
+  LayerFrame fr;
+  fr.x = state_.x.middleRows(off, n);
+  fr.v = state_.v.middleRows(off, n);
+  fr.uv.resize(n, 2);
+  for (int i = 0; i < n; ++i) fr.uv.row(i) = mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(off + i)]);
+  fr.faces = layers_[static_cast<std::size_t>(layer)].corner_node;
+  fr.stress = integrator_->element_stress().middleRows(static_cast<Eigen::Index>(layer) * mesh_.num_faces(),
+                                                       mesh_.num_faces());
+  return fr;
+}
+
+}  // namespace lamina

@@ -1,0 +1,95 @@
+#pragma once
+/// The simulation of one scene: Algorithm 1 of the paper, one frame at a time. It owns the
+/// material triangulation, each layer's topology and state, handles and obstacles; every
+/// option comes from the resolved Scene it was built with.
+#include <memory>
+#include <vector>
+
+#include "lamina/geometry/triangle_soup.hpp"
+#include "lamina/geometry/triangulation.hpp"
+#include "lamina/io/ply.hpp"
+#include "lamina/mesh/layer_topology.hpp"
+#include "lamina/mesh/material_mesh.hpp"
+#include "lamina/physics/integrator.hpp"
+#include "lamina/physics/obstacle.hpp"
+#include "lamina/physics/sheet_model.hpp"
+#include "lamina/physics/strain_limit.hpp"
+#include "lamina/scene/scene.hpp"
+#include "lamina/sim/frame_stats.hpp"
+
+namespace lamina {
+
+/// A handle resolved against the current nodes.
+struct HandleState {
+  std::vector<int> nodes;  ///< global node indices it holds
+  Points3 rest;            ///< |nodes|×3 world positions at t = 0
+  Vec3 pivot = Vec3::Zero();
+};
+
+/// An obstacle's shape and motion.
+struct ObstacleState {
+  std::shared_ptr<const ObstacleShape> shape;
+  RigidPose pose;                    ///< now
+  Vec3 velocity = Vec3::Zero();      ///< linear velocity of the reference point now
+};
+
+class Simulation {
+ public:
+  /// Meshes the sheet, builds every layer and places it (t = 0, frame 0). Throws
+  /// Error(InvalidScene/MissingInput) for inputs that cannot be built (e.g. an OBJ file).
+  explicit Simulation(Scene scene);
+
+  /// Simulates one frame: `substeps` dynamic steps (implicit membrane + springs + bending,
+  /// strain limiting, obstacle contact, spring breaking). Throws Error(Simulation) naming the
+  /// frame, stage and worst node when the state stops being finite or the solver breaks down.
+  FrameStats advance_frame();
+
+  /// Stats of the current state (without timings), as advance_frame reports them.
+  FrameStats measure() const;
+
+  const Scene& scene() const { return scene_; }
+  const MaterialMesh& mesh() const { return mesh_; }
+  const std::vector<LayerTopology>& layers() const { return layers_; }
+  const SheetModel& model() const { return model_; }
+  const SheetState& state() const { return state_; }
+  const std::vector<ObstacleState>& obstacles() const { return obstacles_; }
+  int frame() const { return frame_; }
+  double time() const { return time_; }
+
+  /// Layer L's world mesh with per-face stress, ready for a PLY file.
+  LayerFrame layer_frame(int layer) const;
+
+ private:
+  void rebuild_topology();
+  void resolve_handles();
+  void substep(double t0, double dt, FrameStats& stats);
+  RigidPose obstacle_pose(std::size_t k, double t) const;
+  void check_finite(const char* stage) const;
+
+  Scene scene_;
+  Triangulation triangulation_;
+  MaterialMesh mesh_;
+  std::vector<LayerTopology> layers_;
+  SheetModel model_;
+  std::unique_ptr<Integrator> integrator_;
+  std::unique_ptr<StrainLimiter> limiter_;
+  SheetState state_;
+  std::vector<char> pinned_;
+  std::vector<int> node_handle_;  ///< |N| handle holding the node, −1 if none
+  std::vector<HandleState> handles_;
+  std::vector<ObstacleState> obstacles_;
+  std::vector<Vec3> obstacle_reference_;  ///< local reference point of each obstacle
+  double contact_margin_ = 1e-3;
+  int frame_ = 0;
+  double time_ = 0.0;
+  int substep_count_ = 0;
+};
+
+/// Sizing field for the first mesh: h_min at notch tips growing by `gradation` per metre of
+/// distance up to max_edge (adaptive), or min_edge everywhere (not adaptive).
+SizingField initial_sizing(const Scene& scene);
+
+/// The Domain of the scene's sheet.
+Domain sheet_domain(const Scene& scene);
+
+}  // namespace lamina
