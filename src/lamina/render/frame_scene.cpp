@@ -1,0 +1,103 @@
+#include "lamina/render/frame_scene.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <map>
+
+#include "lamina/render/obstacle_mesh.hpp"
+
+namespace lamina::render {
+
+FrameData load_frame(const RunData& run, int frame) {
+  FrameData fd;
+  fd.frame = frame;
+  for (int l = 0; l < run.num_layers; ++l)
+    fd.layers.push_back(read_layer_ply(run.layer_path(l, frame)));
+  const std::filesystem::path mp = run.material_path(frame);
+  if (!mp.empty()) {
+    fd.material = read_material_ply(mp);
+    fd.has_material = true;
+  }
+  fd.poses = run.obstacle_poses(frame);
+  return fd;
+}
+
+std::vector<std::pair<Vec3, Vec3>> cut_segments(const LayerFrame& layer, const MaterialMesh& mesh,
+                                                int layer_index) {
+  std::vector<std::pair<Vec3, Vec3>> out;
+  if (layer.faces.rows() != mesh.F.rows() || layer_index < 0 || layer_index >= 32) return out;
+  std::map<std::pair<int, int>, std::uint32_t> cut;
+  for (const ConstrainedEdge& e : mesh.edges)
+    if (e.layer_mask & (1u << layer_index))
+      cut[{std::min(e.va, e.vb), std::max(e.va, e.vb)}] = e.layer_mask;
+  if (cut.empty()) return out;
+  const Eigen::Index n = layer.x.rows();
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
+      if (!cut.count({std::min(a, b), std::max(a, b)})) continue;
+      const int na = layer.faces(f, k), nb = layer.faces(f, (k + 1) % 3);
+      if (na < 0 || nb < 0 || na >= n || nb >= n) continue;
+      out.emplace_back(layer.x.row(na).transpose(), layer.x.row(nb).transpose());
+    }
+  }
+  return out;
+}
+
+Eigen::AlignedBox3d frame_bounds(const RunData& run, const FrameData& frame) {
+  Eigen::AlignedBox3d sheet;
+  for (const LayerFrame& l : frame.layers)
+    for (Eigen::Index i = 0; i < l.x.rows(); ++i)
+      if (l.x.row(i).allFinite()) sheet.extend(l.x.row(i).transpose());
+  Eigen::AlignedBox3d box = sheet;
+  const double limit = sheet.isEmpty() ? 0.0 : 2.0 * sheet.diagonal().norm();
+  for (std::size_t i = 0; i < run.obstacles.size() && i < frame.poses.size(); ++i) {
+    const Eigen::AlignedBox3d ob = obstacle_bounds(run.obstacles[i], frame.poses[i]);
+    if (ob.isEmpty()) continue;
+    if (sheet.isEmpty() || ob.diagonal().norm() <= limit) box.extend(ob);
+  }
+  return box;
+}
+
+Eigen::AlignedBox3d run_bounds(const RunData& run) {
+  std::vector<Eigen::AlignedBox3d> boxes(run.frames.size());
+  tbb::parallel_for(std::size_t(0), run.frames.size(), [&](std::size_t i) {
+    boxes[i] = frame_bounds(run, load_frame(run, run.frames[i]));
+  });
+  Eigen::AlignedBox3d box;
+  for (const auto& b : boxes)
+    if (!b.isEmpty()) box.extend(b);
+  return box;
+}
+
+WorldScene frame_scene(const RunData& run, const FrameData& frame,
+                       const Eigen::AlignedBox3d& focus) {
+  WorldScene scene;
+  for (std::size_t l = 0; l < frame.layers.size(); ++l) {
+    Surface s;
+    s.x = frame.layers[l].x;
+    s.faces = frame.layers[l].faces;
+    s.front = run.layer_colors[l];
+    // The underside in a cooler, darker tint, so folds and curls read at a glance.
+    s.back = mix(run.layer_colors[l], srgb8(70, 95, 150), 0.55f);
+    s.wireframe = true;
+    scene.surfaces.push_back(std::move(s));
+  }
+  for (std::size_t i = 0; i < run.obstacles.size() && i < frame.poses.size(); ++i) {
+    Surface s = obstacle_surface(run.obstacles[i], frame.poses[i], focus);
+    if (s.faces.rows() > 0) scene.surfaces.push_back(std::move(s));
+  }
+  if (frame.has_material) {
+    Segments cuts;
+    cuts.color = srgb8(230, 40, 20);
+    cuts.width_px = 2.5;
+    for (std::size_t l = 0; l < frame.layers.size(); ++l) {
+      auto segs = cut_segments(frame.layers[l], frame.material, static_cast<int>(l));
+      cuts.segments.insert(cuts.segments.end(), segs.begin(), segs.end());
+    }
+    if (!cuts.segments.empty()) scene.lines.push_back(std::move(cuts));
+  }
+  return scene;
+}
+
+}  // namespace lamina::render

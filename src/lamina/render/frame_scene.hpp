@@ -1,0 +1,44 @@
+#pragma once
+/// One frame of a run as something to draw: each layer's world mesh in its colour, its cut
+/// edges highlighted, and the obstacles at their pose.
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "lamina/io/ply.hpp"
+#include "lamina/mesh/material_mesh.hpp"
+#include "lamina/render/run_data.hpp"
+#include "lamina/render/world_view.hpp"
+
+namespace lamina::render {
+
+/// The files of one frame, read.
+struct FrameData {
+  int frame = 0;
+  std::vector<LayerFrame> layers;  ///< one per layer
+  MaterialMesh material;           ///< the newest material mesh numbered ≤ frame
+  bool has_material = false;
+  std::vector<ObstaclePose> poses;  ///< one per obstacle
+};
+
+/// Reads the layer PLYs, the material mesh and the obstacle poses of `frame`.
+FrameData load_frame(const RunData& run, int frame);
+
+/// The world edges cut in `layer`: each material edge whose mask has bit `layer`, on every
+/// face that has it (so both lips of a crack are drawn). Needs the layer's faces in the
+/// material mesh's face order; returns nothing if the face counts differ.
+std::vector<std::pair<Vec3, Vec3>> cut_segments(const LayerFrame& layer, const MaterialMesh& mesh,
+                                                int layer_index);
+
+/// Bounding box of the sheet's vertices and of the sphere, box and mesh obstacles no larger
+/// than twice the sheet (a floor-sized box would otherwise shrink the sheet to a speck).
+Eigen::AlignedBox3d frame_bounds(const RunData& run, const FrameData& frame);
+
+/// The union of frame_bounds over every frame of the run (frames are read in parallel,
+/// combined in order).
+Eigen::AlignedBox3d run_bounds(const RunData& run);
+
+/// Everything to draw for a frame; `focus` (the run's box) places the planes' squares.
+WorldScene frame_scene(const RunData& run, const FrameData& frame,
+                       const Eigen::AlignedBox3d& focus);
+
+}  // namespace lamina::render
