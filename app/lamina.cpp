@@ -10,6 +10,7 @@
 #include "lamina/core/atomic_file.hpp"
 #include "lamina/core/error.hpp"
 #include "lamina/core/version.hpp"
+#include "lamina/render/render_run.hpp"
 #include "lamina/scene/scene_io.hpp"
 #include "lamina/sim/runner.hpp"
 
@@ -76,6 +77,20 @@ int main(int argc, char** argv) {
   validate->add_option("scene", validate_path, "scene file (JSON)")->required();
   validate->add_option("--set", validate_sets, "override a scene field: PATH=VALUE (repeatable)");
 
+  auto* render = app.add_subcommand("render", "render a run folder to PNG frames (and MP4), material views, plots");
+  std::string render_path, render_mp4, render_frames, render_camera;
+  lamina::render::RenderOptions ropt;
+  render->add_option("out", render_path, "run folder")->required();
+  render->add_option("--mp4", render_mp4, "also encode the frames to this MP4 file (needs ffmpeg)");
+  render->add_option("--width", ropt.width, "image width in pixels")->check(CLI::Range(16, 8192));
+  render->add_option("--height", ropt.height, "image height in pixels")->check(CLI::Range(16, 8192));
+  render->add_option("--frames", render_frames, "frame range A:B (inclusive; A: and :B work too)");
+  render->add_option("--camera", render_camera, "camera eye:target[:fov], e.g. 0,-2,1:0,0,0:40");
+  render->add_flag("--material", ropt.material, "the material-space triangulation per frame (PNG and SVG)");
+  render->add_flag("--plot", ropt.plot, "plots of stats.jsonl (timings, triangles, energies, handle forces)");
+  render->add_flag("--wireframe", ropt.wireframe, "draw mesh edges over the shaded sheet");
+  render->add_option("--threads", ropt.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+
   auto* info_cmd = app.add_subcommand("info", "summarise a run folder");
   std::string info_path;
   info_cmd->add_option("out", info_path, "run folder")->required();
@@ -114,6 +129,14 @@ int main(int argc, char** argv) {
     if (*validate) {
       const lamina::Scene s = lamina::load_scene(validate_path, validate_sets);
       std::cout << lamina::scene_to_json(s).dump(2) << "\n";
+      return 0;
+    }
+    if (*render) {
+      if (!render_mp4.empty()) ropt.mp4 = render_mp4;
+      if (!render_frames.empty()) ropt.frames = lamina::render::parse_frame_range(render_frames);
+      if (!render_camera.empty()) ropt.camera = lamina::render::parse_camera(render_camera);
+      const auto summary = lamina::render::render_run(render_path, ropt, std::cerr);
+      for (const auto& w : summary.warnings) std::fprintf(stderr, "lamina: warning: %s\n", w.c_str());
       return 0;
     }
     if (*info_cmd) return info(info_path);

@@ -21,7 +21,7 @@ TEST(SceneDefaults, MinimalSceneGetsTableOneMaterial) {
   EXPECT_DOUBLE_EQ(m.poisson_ratio, 0.18);
   EXPECT_DOUBLE_EQ(m.thickness, 0.25e-3);
   EXPECT_DOUBLE_EQ(m.rayleigh_alpha, 0.45);
-  EXPECT_DOUBLE_EQ(m.rayleigh_beta, 0.075);
+  EXPECT_DOUBLE_EQ(m.rayleigh_beta, 0.002);  // below Table 1 on purpose: docs/dynamics.md
   EXPECT_DOUBLE_EQ(m.air_drag, 0.999);
   EXPECT_FALSE(m.bending_stiffness.has_value());
   EXPECT_DOUBLE_EQ(m.toughness, 10.0);

@@ -25,9 +25,10 @@ Eigen::Matrix4d hinge_matrix(const Vec2& X0, const Vec2& X1, const Vec2& X2, con
 double plate_rigidity(double youngs_modulus, double poisson_ratio, double thickness);
 
 /// k_b that makes the discrete energy match plate theory (a strip bent to radius R stores
-/// D/(2R²) per unit area). Summed over edges, xᵀQx on a cylinder comes to 3·area/R² (each
-/// edge's stencil sees the curvature across it, and every triangle's area is shared by three
-/// edges), so k_b = D/3; the cylinder test in tests/physics checks the factor.
+/// D/(2R²) per unit area). Summed over edges, xᵀQx on a cylinder comes to c·area/R² with c
+/// about 3 (each triangle's area is shared by three edge stencils): measured c = 2.95 on a
+/// structured grid and 3.23–3.36 on CGAL Delaunay meshes, so k_b = D/3.2, which puts both
+/// within 8 %. The cylinder tests in tests/physics and tests/sim check it.
 double bending_stiffness_auto(double youngs_modulus, double poisson_ratio, double thickness);
 
 /// ½·k_b·xᵀ(Q⊗I)x of one hinge, J.

@@ -1,23 +1,28 @@
 #include "lamina/physics/integrator.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 #include "lamina/core/parallel.hpp"
 #include "lamina/physics/coloring.hpp"
 
 namespace lamina {
 
-Integrator::Integrator(const SheetModel& model) {
+Integrator::Integrator(const SheetModel& model, const AmgOptions& amg) : amg_(amg) {
   const int N = model.num_nodes();
   // Pattern: node pairs of every triangle, hinge and spring.
   std::vector<std::pair<int, int>> pairs;
   pairs.reserve(model.elements.size() * 3 + model.hinges.size() * 6 + model.springs.size());
   for (const auto& e : model.elements)
     for (int i = 0; i < 3; ++i)
-      for (int j = i + 1; j < 3; ++j) pairs.emplace_back(e.nodes[static_cast<std::size_t>(i)], e.nodes[static_cast<std::size_t>(j)]);
+      for (int j = i + 1; j < 3; ++j)
+        pairs.emplace_back(e.nodes[static_cast<std::size_t>(i)],
+                           e.nodes[static_cast<std::size_t>(j)]);
   for (const auto& h : model.hinges)
     for (int i = 0; i < 4; ++i)
-      for (int j = i + 1; j < 4; ++j) pairs.emplace_back(h.nodes[static_cast<std::size_t>(i)], h.nodes[static_cast<std::size_t>(j)]);
+      for (int j = i + 1; j < 4; ++j)
+        pairs.emplace_back(h.nodes[static_cast<std::size_t>(i)],
+                           h.nodes[static_cast<std::size_t>(j)]);
   for (const auto& s : model.springs) pairs.emplace_back(s.a, s.b);
   A_.build_pattern(N, pairs);
   bend_.build_pattern(N, std::move(pairs));
@@ -29,7 +34,8 @@ Integrator::Integrator(const SheetModel& model) {
     elem_nodes[e] = n;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
-        elem_blocks_[e][static_cast<std::size_t>(3 * i + j)] = A_.find(n[static_cast<std::size_t>(i)], n[static_cast<std::size_t>(j)]);
+        elem_blocks_[e][static_cast<std::size_t>(3 * i + j)] =
+            A_.find(n[static_cast<std::size_t>(i)], n[static_cast<std::size_t>(j)]);
   }
   elem_colors_ = color_elements(elem_nodes, N);
 
@@ -38,16 +44,30 @@ Integrator::Integrator(const SheetModel& model) {
   for (std::size_t k = 0; k < model.springs.size(); ++k) {
     const auto& s = model.springs[k];
     spring_nodes[k] = {s.a, s.b};
-    spring_blocks_[k] = {A_.find(s.a, s.a), A_.find(s.a, s.b), A_.find(s.b, s.a), A_.find(s.b, s.b)};
+    spring_blocks_[k] = {A_.find(s.a, s.a), A_.find(s.a, s.b), A_.find(s.b, s.a),
+                         A_.find(s.b, s.b)};
   }
   spring_colors_ = color_elements(spring_nodes, N);
+
+  // Multigrid aggregates follow membrane edges and springs, not the wider hinge stencil.
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(3 * model.elements.size() + model.springs.size());
+  for (const auto& e : model.elements)
+    for (int i = 0; i < 3; ++i)
+      edges.emplace_back(e.nodes[static_cast<std::size_t>(i)],
+                         e.nodes[static_cast<std::size_t>((i + 1) % 3)]);
+  for (const auto& s : model.springs) edges.emplace_back(s.a, s.b);
+  amg_.setup_structure(A_, edges);
 
   // The bending matrix is constant: assemble it once, hinge by hinge, in order.
   for (const auto& h : model.hinges)
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j)
-        bend_.block(bend_.find(h.nodes[static_cast<std::size_t>(i)], h.nodes[static_cast<std::size_t>(j)])).diagonal().array() +=
-            h.stiffness * h.Q(i, j);
+        bend_
+            .block(bend_.find(h.nodes[static_cast<std::size_t>(i)],
+                              h.nodes[static_cast<std::size_t>(j)]))
+            .diagonal()
+            .array() += h.stiffness * h.Q(i, j);
 
   stress_ = Points3::Zero(static_cast<Eigen::Index>(model.elements.size()), 3);
   stretch_.assign(model.elements.size(), 1.0);
@@ -79,7 +99,9 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
   }
   parallel_for(N, [&](std::ptrdiff_t i) {
     const double m = model.mass[static_cast<std::size_t>(i)];
-    const double alpha = model.materials[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(i)])].alpha;
+    const double alpha =
+        model.materials[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(i)])]
+            .alpha;
     A_.block(A_.diagonal(static_cast<int>(i))).diagonal().array() += m * (1.0 + dt * alpha);
     f.row(i) += m * opt.gravity.transpose();
   });
@@ -100,7 +122,8 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
       for (int i = 0; i < 3; ++i) {
         f.row(el.nodes[static_cast<std::size_t>(i)]) += fe.segment<3>(3 * i).transpose();
         for (int j = 0; j < 3; ++j)
-          A_.block(blocks[static_cast<std::size_t>(3 * i + j)]) += scale * Ke.block<3, 3>(3 * i, 3 * j);
+          A_.block(blocks[static_cast<std::size_t>(3 * i + j)]) +=
+              scale * Ke.block<3, 3>(3 * i, 3 * j);
       }
       stress_.row(e) = membrane_stress(kin, lm.elastic).transpose();
       stretch_[static_cast<std::size_t>(e)] = kin.singular_values.x();
@@ -129,21 +152,34 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
   // Right-hand side M v + Δt f; pinned nodes get their prescribed velocity.
   Eigen::VectorXd rhs(3 * N), vel(3 * N);
   parallel_for(N, [&](std::ptrdiff_t i) {
-    rhs.segment<3>(3 * i) = model.mass[static_cast<std::size_t>(i)] * s.v.row(i).transpose() + dt * f.row(i).transpose();
+    rhs.segment<3>(3 * i) = model.mass[static_cast<std::size_t>(i)] * s.v.row(i).transpose() +
+                            dt * f.row(i).transpose();
     if (pinned[static_cast<std::size_t>(i)]) {
       vel.segment<3>(3 * i) = (target.row(i) - s.x.row(i)).transpose() / dt;
     } else {
       vel.segment<3>(3 * i) = s.v.row(i).transpose();
     }
   });
-  report.pcg = pcg_solve(A_, rhs, vel, pinned, opt.pcg_tolerance, opt.pcg_max_iterations);
+  const auto solve_start = std::chrono::steady_clock::now();
+  Preconditioner* P = nullptr;
+  if (opt.preconditioner == PreconditionerKind::Amg) {
+    amg_.setup_numeric(A_, pinned, s.x);
+    P = &amg_;
+  } else {
+    jacobi_.setup(A_, pinned);
+    P = &jacobi_;
+  }
+  report.pcg = pcg_solve(A_, rhs, vel, pinned, opt.pcg_tolerance, opt.pcg_max_iterations, *P);
+  report.solve_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
 
   // Reaction at pinned nodes: the force the handle must add so that the pinned rows of the
   // system balance, (A v⁺ − b)/Δt.
   reaction = Points3::Zero(N, 3);
   parallel_for(N, [&](std::ptrdiff_t i) {
     if (!pinned[static_cast<std::size_t>(i)]) return;
-    reaction.row(i) = ((A_.multiply_row(static_cast<int>(i), vel) - rhs.segment<3>(3 * i)) / dt).transpose();
+    reaction.row(i) =
+        ((A_.multiply_row(static_cast<int>(i), vel) - rhs.segment<3>(3 * i)) / dt).transpose();
   });
 
   parallel_for(N, [&](std::ptrdiff_t i) {
@@ -152,15 +188,17 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
       s.x.row(i) = target.row(i);
       return;
     }
-    const double gamma = model.materials[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(i)])].gamma;
+    const double gamma =
+        model.materials[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(i)])]
+            .gamma;
     s.x.row(i) += dt * vel.segment<3>(3 * i).transpose();
     s.v.row(i) = gamma * vel.segment<3>(3 * i).transpose();
   });
   return report;
 }
 
-void Integrator::explicit_bending(const SheetModel& model, SheetState& s, const std::vector<char>& pinned,
-                                  double dt) const {
+void Integrator::explicit_bending(const SheetModel& model, SheetState& s,
+                                  const std::vector<char>& pinned, double dt) const {
   Points3 f;
   bending_force(s.x, f);
   parallel_for(model.num_nodes(), [&](std::ptrdiff_t i) {
@@ -172,11 +210,12 @@ void Integrator::explicit_bending(const SheetModel& model, SheetState& s, const 
 }
 
 double Integrator::elastic_energy(const SheetModel& model, const Points3& x) const {
-  const double membrane = parallel_sum(static_cast<std::ptrdiff_t>(model.elements.size()), [&](std::ptrdiff_t e) {
-    const MembraneElement& el = model.elements[static_cast<std::size_t>(e)];
-    return membrane_energy(x.row(el.nodes[0]), x.row(el.nodes[1]), x.row(el.nodes[2]), el.rest,
-                           model.materials[static_cast<std::size_t>(el.layer)].elastic);
-  });
+  const double membrane =
+      parallel_sum(static_cast<std::ptrdiff_t>(model.elements.size()), [&](std::ptrdiff_t e) {
+        const MembraneElement& el = model.elements[static_cast<std::size_t>(e)];
+        return membrane_energy(x.row(el.nodes[0]), x.row(el.nodes[1]), x.row(el.nodes[2]), el.rest,
+                               model.materials[static_cast<std::size_t>(el.layer)].elastic);
+      });
   Eigen::VectorXd y;
   bend_.multiply(flat(x), y);
   const double bending = 0.5 * flat(x).dot(y);

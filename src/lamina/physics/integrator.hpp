@@ -2,9 +2,11 @@
 /// The implicit velocity step (paper Eq. 2 with Rayleigh damping, DESIGN §5.1):
 ///   (M + Δt(αM + βK̂) + Δt²(K̂ + k_b·Q + K_springs)) v⁺ = M v + Δt (f(p) + M g),
 ///   p⁺ = p + Δt v⁺,  v⁺ ← γ v⁺,
-/// solved by PCG with pinned nodes eliminated. The block pattern is built once per model.
+/// solved by PCG with pinned nodes eliminated. The block pattern and the multigrid hierarchy
+/// are built once per model; values are refilled every step.
 #include <vector>
 
+#include "lamina/physics/amg.hpp"
 #include "lamina/physics/block_matrix.hpp"
 #include "lamina/physics/pcg.hpp"
 #include "lamina/physics/sheet_model.hpp"
@@ -17,24 +19,34 @@ struct SheetState {
   Points3 v;  ///< |N|×3 velocities
 };
 
+/// Preconditioner of the velocity solve.
+enum class PreconditionerKind {
+  BlockJacobi,  ///< 3×3 block-Jacobi: cheap per iteration, hundreds of iterations
+  Amg,          ///< aggregation multigrid V-cycle (physics/amg.hpp)
+};
+
 struct StepOptions {
   double dt = 1.0 / 300.0;
   Vec3 gravity{0.0, 0.0, -9.81};
   bool implicit_bending = true;
   double pcg_tolerance = 1e-6;
   int pcg_max_iterations = 2000;
+  PreconditionerKind preconditioner = PreconditionerKind::Amg;
 };
 
 /// What one step measured.
 struct StepReport {
   PcgResult pcg;
+  double solve_seconds = 0.0;  ///< wall time of preconditioner setup plus PCG
 };
 
 /// Owns the system matrix and the colourings for one SheetModel; rebuild after every
 /// topology change.
 class Integrator {
  public:
-  explicit Integrator(const SheetModel& model);
+  /// Builds the pattern, the colourings and the multigrid structure (aggregating the graph of
+  /// membrane edges and springs) for `model`.
+  explicit Integrator(const SheetModel& model, const AmgOptions& amg = {});
 
   /// Advances x, v by one step. `pinned[i]` nodes move to `target.row(i)` exactly (their
   /// velocity becomes (target − x)/Δt). Fills `reaction` (|N|×3) with the force each pinned
@@ -62,11 +74,13 @@ class Integrator {
 
  private:
   BlockMatrix A_;
-  BlockMatrix bend_;                       ///< k_b·(Q⊗I), constant
+  BlockMatrix bend_;  ///< k_b·(Q⊗I), constant
   std::vector<std::array<int, 9>> elem_blocks_;
   std::vector<std::array<int, 4>> spring_blocks_;  ///< aa, ab, ba, bb
   std::vector<std::vector<int>> elem_colors_;
   std::vector<std::vector<int>> spring_colors_;
+  Amg amg_;
+  BlockJacobi jacobi_;
   Points3 stress_;
   std::vector<double> stretch_;
 };

@@ -7,8 +7,34 @@
 
 namespace lamina {
 
+void BlockJacobi::setup(const BlockMatrix& A, const std::vector<char>& fixed) {
+  const int n = A.block_rows();
+  inv_.resize(static_cast<std::size_t>(n));
+  parallel_for(n, [&](std::ptrdiff_t i) {
+    Mat3& inv = inv_[static_cast<std::size_t>(i)];
+    if (fixed[static_cast<std::size_t>(i)]) {
+      inv.setZero();
+      return;
+    }
+    const Mat3 D = A.block(A.diagonal(static_cast<int>(i)));
+    bool ok = false;
+    D.computeInverseWithCheck(inv, ok, 1e-300);
+    if (!ok || !inv.allFinite()) {
+      inv.setZero();
+      for (int k = 0; k < 3; ++k) inv(k, k) = D(k, k) != 0.0 ? 1.0 / D(k, k) : 1.0;
+    }
+  });
+}
+
+void BlockJacobi::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
+  parallel_for(static_cast<std::ptrdiff_t>(inv_.size()), [&](std::ptrdiff_t i) {
+    z.segment<3>(3 * i) = inv_[static_cast<std::size_t>(i)] * r.segment<3>(3 * i);
+  });
+}
+
 PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                    const std::vector<char>& fixed, double tolerance, int max_iterations) {
+                    const std::vector<char>& fixed, double tolerance, int max_iterations,
+                    const Preconditioner& P) {
   const int n = A.block_rows();
   PcgResult res;
   auto is_free = [&](std::ptrdiff_t i) { return fixed[static_cast<std::size_t>(i)] == 0; };
@@ -18,32 +44,16 @@ PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::Vecto
     });
   };
 
-  // Invert the diagonal blocks once; a singular block falls back to its diagonal.
-  std::vector<Mat3> Pinv(static_cast<std::size_t>(n), Mat3::Identity());
-  parallel_for(n, [&](std::ptrdiff_t i) {
-    if (!is_free(i)) return;
-    const Mat3 D = A.block(A.diagonal(static_cast<int>(i)));
-    Mat3 inv;
-    bool ok = false;
-    D.computeInverseWithCheck(inv, ok, 1e-300);
-    if (!ok || !inv.allFinite()) {
-      inv.setZero();
-      for (int k = 0; k < 3; ++k) inv(k, k) = D(k, k) != 0.0 ? 1.0 / D(k, k) : 1.0;
-    }
-    Pinv[static_cast<std::size_t>(i)] = inv;
-  });
-
   Eigen::VectorXd r(3 * n), z(3 * n), p(3 * n), q(3 * n);
   A.multiply(x, q);
   parallel_for(n, [&](std::ptrdiff_t i) {
     if (is_free(i)) {
       r.segment<3>(3 * i) = b.segment<3>(3 * i) - q.segment<3>(3 * i);
-      z.segment<3>(3 * i) = Pinv[static_cast<std::size_t>(i)] * r.segment<3>(3 * i);
     } else {
       r.segment<3>(3 * i).setZero();
-      z.segment<3>(3 * i).setZero();
     }
   });
+  P.apply(r, z);
   const double bnorm = std::sqrt(dot(b, b));
   // With b = 0 on the free rows the answer is still not x = 0 when fixed rows move, so the
   // tolerance becomes absolute there.
@@ -63,8 +73,8 @@ PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::Vecto
       if (!is_free(i)) return;
       x.segment<3>(3 * i) += alpha * p.segment<3>(3 * i);
       r.segment<3>(3 * i) -= alpha * q.segment<3>(3 * i);
-      z.segment<3>(3 * i) = Pinv[static_cast<std::size_t>(i)] * r.segment<3>(3 * i);
     });
+    P.apply(r, z);
     const double rz_new = dot(r, z);
     const double beta = rz_new / rz;
     rz = rz_new;
@@ -77,6 +87,13 @@ PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::Vecto
   res.relative_residual = rnorm / (bnorm > 0.0 ? bnorm : 1.0);
   res.converged = !res.breakdown && rnorm <= target && std::isfinite(rnorm);
   return res;
+}
+
+PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                    const std::vector<char>& fixed, double tolerance, int max_iterations) {
+  BlockJacobi P;
+  P.setup(A, fixed);
+  return pcg_solve(A, b, x, fixed, tolerance, max_iterations, P);
 }
 
 }  // namespace lamina

@@ -1,10 +1,12 @@
 #pragma once
-/// Preconditioned conjugate gradients with a 3×3 block-Jacobi preconditioner, on the free
-/// nodes only: fixed nodes keep their value in x and their rows and columns drop out (the
-/// filtered PCG of Baraff & Witkin 1998). Reductions are deterministic (core/parallel.hpp).
+/// Preconditioned conjugate gradients on the free nodes only: fixed nodes keep their value in
+/// x and their rows and columns drop out (the filtered PCG of Baraff & Witkin 1998). The
+/// preconditioner is pluggable; 3×3 block-Jacobi is the simple default. Reductions are
+/// deterministic (core/parallel.hpp).
 #include <Eigen/Core>
 #include <vector>
 
+#include "lamina/core/types.hpp"
 #include "lamina/physics/block_matrix.hpp"
 
 namespace lamina {
@@ -16,8 +18,37 @@ struct PcgResult {
   bool breakdown = false;  ///< a non-positive or non-finite curvature pᵀAp was met
 };
 
-/// Solves A x = b for the rows of nodes with fixed[i] == 0, starting from x (warm start).
-/// Stops when |r| ≤ tolerance·|b| (free rows) or after max_iterations.
+/// A symmetric positive definite approximation P ≈ A_ff (free rows and columns of A), applied
+/// as z = P⁻¹ r. Implementations set up from one matrix and fixed mask, then answer apply()
+/// until the next setup. apply() may use internal scratch, so one object serves one solve at
+/// a time.
+class Preconditioner {
+ public:
+  virtual ~Preconditioner() = default;
+  /// z = P⁻¹ r, both of length 3·|N|. r is zero on fixed rows; z must be zero there too.
+  virtual void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const = 0;
+};
+
+/// 3×3 block-Jacobi: P = blockdiag(A_ii) on free nodes.
+class BlockJacobi final : public Preconditioner {
+ public:
+  /// Inverts the diagonal blocks of A (|N| blocks); a singular block falls back to the
+  /// inverse of its diagonal. `fixed` has |N| entries.
+  void setup(const BlockMatrix& A, const std::vector<char>& fixed);
+  void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const override;
+
+ private:
+  std::vector<Mat3> inv_;  ///< |N| inverted diagonal blocks, zero on fixed nodes
+};
+
+/// Solves A x = b for the rows of nodes with fixed[i] == 0, starting from x (warm start), with
+/// the preconditioner P set up from the same A and fixed mask. Stops when |r| ≤ tolerance·|b|
+/// (free rows) or after max_iterations.
+PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                    const std::vector<char>& fixed, double tolerance, int max_iterations,
+                    const Preconditioner& P);
+
+/// As above with a 3×3 block-Jacobi preconditioner built here.
 PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
                     const std::vector<char>& fixed, double tolerance, int max_iterations);
 

@@ -17,6 +17,12 @@ double inv_mass(const SheetModel& model, const std::vector<char>& pinned, int n)
 
 /// Moves the triangle's corners to the nearest shape whose singular values lie in [lo, hi],
 /// keeping the inverse-mass-weighted centroid. Returns whether it moved anything.
+/// Over-relaxation of the stretch projection. A yank moves a handle centimetres per step, and
+/// plain Gauss–Seidel spreads the correction a few triangles per sweep; moving 1.7× as far as
+/// the projection asks cut the sweeps needed for an impulsive 20 m/s yank from ~300 to ~100
+/// (measured on tests/sim KnownAnswers.StrainLimitHoldsWhenAHandleYanksTheSheet).
+constexpr double kOmega = 1.7;
+
 bool project_triangle(const SheetModel& model, const MembraneElement& el, const std::vector<char>& pinned,
                       double lo, double hi, Points3& x) {
   const MembraneKinematics k = membrane_kinematics(x.row(el.nodes[0]), x.row(el.nodes[1]), x.row(el.nodes[2]), el.rest);
@@ -39,7 +45,7 @@ bool project_triangle(const SheetModel& model, const MembraneElement& el, const 
   c /= wsum;
   for (int i = 0; i < 3; ++i) {
     const int n = el.nodes[static_cast<std::size_t>(i)];
-    if (!pinned[static_cast<std::size_t>(n)]) x.row(n) = (c + y[i]).transpose();
+    if (!pinned[static_cast<std::size_t>(n)]) x.row(n) += kOmega * ((c + y[i]).transpose() - x.row(n));
   }
   return true;
 }

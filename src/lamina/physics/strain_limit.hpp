@@ -17,7 +17,7 @@ struct StrainLimitOptions {
   double max_fold_rad = 2.6;  ///< hinges may not fold past this angle (0 = flat)
   double spring_lo = 0.8;
   double spring_hi = 1.2;
-  int max_iterations = 8;
+  int max_iterations = 16;
 };
 
 struct StrainLimitReport {

@@ -37,7 +37,7 @@ struct Material {
   double poisson_ratio = 0.18;
   double thickness = 0.25e-3;       ///< m
   double rayleigh_alpha = 0.45;     ///< 1/s, mass-proportional damping
-  double rayleigh_beta = 0.075;     ///< s, stiffness-proportional damping
+  double rayleigh_beta = 0.002;     ///< s, stiffness-proportional damping (see docs/dynamics.md)
   double air_drag = 0.999;          ///< γ: velocities are multiplied by it every substep
   std::optional<double> bending_stiffness;  ///< k_b in N·m; empty = "auto" from E, ν, d
   double toughness = 10.0;          ///< N, threshold on the separation tensor's eigenvalue
@@ -92,7 +92,7 @@ struct SolverOptions {
   int pcg_max_iterations = 2000;
   Vec2 strain_limit{0.9, 1.1};     ///< in-plane singular values are clamped to this range
   double bend_limit_deg = 150.0;   ///< hinges may not fold past this dihedral angle
-  int strain_limit_iterations = 4;
+  int strain_limit_iterations = 16;  ///< sweeps at most; they stop when nothing moves
 };
 
 struct TimeOptions {

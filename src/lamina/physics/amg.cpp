@@ -1,0 +1,518 @@
+#include "lamina/physics/amg.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <Eigen/LU>
+#include <algorithm>
+
+namespace lamina {
+namespace {
+
+using Index = std::ptrdiff_t;
+inline std::size_t at(Index i) { return static_cast<std::size_t>(i); }
+
+// Calls body(i) for i in [0, n) in parallel. Every body writes only its own row and reads
+// nothing written in the same loop, so any chunking gives the same bits; the grain is finer
+// than core's kChunk because one Gauss–Seidel colour holds only a few thousand nodes.
+template <class Body>
+void for_rows(Index n, const Body& body) {
+  constexpr Index kGrain = 256;
+  if (n <= kGrain) {
+    for (Index i = 0; i < n; ++i) body(i);
+    return;
+  }
+  tbb::parallel_for(tbb::blocked_range<Index>(0, n, kGrain),
+                    [&](const tbb::blocked_range<Index>& r) {
+                      for (Index i = r.begin(); i < r.end(); ++i) body(i);
+                    });
+}
+
+// Adjacency lists (CSR) of an undirected graph on n nodes, self-loops dropped.
+struct Graph {
+  std::vector<int> start, adj;
+  int degree(int i) const { return start[at(i) + 1] - start[at(i)]; }
+};
+
+Graph make_graph(int n, std::vector<std::pair<int, int>> edges) {
+  const std::size_t m = edges.size();
+  edges.reserve(2 * m);
+  for (std::size_t k = 0; k < m; ++k) edges.emplace_back(edges[k].second, edges[k].first);
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  Graph g;
+  g.start.assign(at(n) + 1, 0);
+  for (const auto& [a, b] : edges)
+    if (a != b) ++g.start[at(a) + 1];
+  for (int i = 0; i < n; ++i) g.start[at(i) + 1] += g.start[at(i)];
+  g.adj.reserve(edges.size());
+  for (const auto& [a, b] : edges)
+    if (a != b) g.adj.push_back(b);
+  return g;
+}
+
+// Greedy aggregation (Vaněk, Mandel & Brezina 1996) in node order. Returns the aggregate of
+// every node and the number of aggregates.
+int aggregate_graph(const Graph& g, std::vector<int>& agg) {
+  const int n = static_cast<int>(g.start.size()) - 1;
+  agg.assign(at(n), -1);
+  int count = 0;
+  // 1. Roots: a node whose whole neighbourhood is still free takes it.
+  for (int i = 0; i < n; ++i) {
+    if (agg[at(i)] >= 0) continue;
+    bool all_free = true;
+    for (int k = g.start[at(i)]; k < g.start[at(i) + 1] && all_free; ++k)
+      all_free = agg[at(g.adj[at(k)])] < 0;
+    if (!all_free) continue;
+    agg[at(i)] = count;
+    for (int k = g.start[at(i)]; k < g.start[at(i) + 1]; ++k) agg[at(g.adj[at(k)])] = count;
+    ++count;
+  }
+  // 2. Leftovers join the root aggregate they have most links to (lowest index on ties);
+  //    reading the phase-1 snapshot keeps aggregates from growing chains.
+  const std::vector<int> roots = agg;
+  for (int i = 0; i < n; ++i) {
+    if (roots[at(i)] >= 0) continue;
+    int best = -1, best_links = 0;
+    for (int k = g.start[at(i)]; k < g.start[at(i) + 1]; ++k) {
+      const int a = roots[at(g.adj[at(k)])];
+      if (a < 0) continue;
+      int links = 0;
+      for (int l = g.start[at(i)]; l < g.start[at(i) + 1]; ++l)
+        links += roots[at(g.adj[at(l)])] == a;
+      if (links > best_links || (links == best_links && a < best)) {
+        best = a;
+        best_links = links;
+      }
+    }
+    agg[at(i)] = best;
+  }
+  // 3. Nodes with no aggregated neighbour group with their unassigned neighbours.
+  for (int i = 0; i < n; ++i) {
+    if (agg[at(i)] >= 0) continue;
+    agg[at(i)] = count;
+    for (int k = g.start[at(i)]; k < g.start[at(i) + 1]; ++k)
+      if (agg[at(g.adj[at(k)])] < 0) agg[at(g.adj[at(k)])] = count;
+    ++count;
+  }
+  return count;
+}
+
+// Greedy colouring of the nodes of A's pattern in node order: no two coupled nodes share a
+// colour. Returns the nodes of each colour, increasing.
+std::vector<std::vector<int>> color_nodes(const BlockMatrix& A) {
+  const int n = A.block_rows();
+  std::vector<int> color(at(n), -1);
+  std::vector<int> seen;  // seen[c] == i marks colour c as taken by a neighbour of i
+  std::vector<std::vector<int>> colors;
+  for (int i = 0; i < n; ++i) {
+    for (int k = A.row_start()[at(i)]; k < A.row_start()[at(i) + 1]; ++k) {
+      const int c = color[at(A.cols()[at(k)])];
+      if (c >= 0) seen[at(c)] = i;
+    }
+    int c = 0;
+    while (c < static_cast<int>(seen.size()) && seen[at(c)] == i) ++c;
+    if (c == static_cast<int>(seen.size())) {
+      seen.push_back(-1);
+      colors.emplace_back();
+    }
+    color[at(i)] = c;
+    colors[at(c)].push_back(i);
+  }
+  return colors;
+}
+
+// Inverse of a diagonal block; a singular block falls back to the inverse of its diagonal.
+Mat3 invert_block(const Mat3& D) {
+  Mat3 inv;
+  bool ok = false;
+  D.computeInverseWithCheck(inv, ok, 1e-300);
+  if (!ok || !inv.allFinite()) {
+    inv.setZero();
+    for (int k = 0; k < 3; ++k) inv(k, k) = D(k, k) != 0.0 ? 1.0 / D(k, k) : 1.0;
+  }
+  return inv;
+}
+
+}  // namespace
+
+Amg::Amg(AmgOptions options) : options_(options) {}
+
+void Amg::setup_structure(const BlockMatrix& A) {
+  std::vector<std::pair<int, int>> edges;
+  for (int i = 0; i < A.block_rows(); ++i)
+    for (int k = A.row_start()[at(i)]; k < A.row_start()[at(i) + 1]; ++k)
+      if (A.cols()[at(k)] > i) edges.emplace_back(i, A.cols()[at(k)]);
+  setup_structure(A, edges);
+}
+
+void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges) {
+  const int nb = options_.rotations ? 2 : 1;  // coarse block rows per aggregate
+  levels_.clear();
+  levels_.emplace_back();
+  levels_[0].n = A.block_rows();
+  std::vector<std::pair<int, int>> graph_edges = edges;
+  const BlockMatrix* Af = &A;
+  while (true) {
+    const std::size_t l = levels_.size() - 1;
+    const int n = levels_[l].n;
+    {
+      Level& f = levels_[l];
+      f.fixed.assign(at(n), 0);
+      if (f.dead.empty()) f.dead.assign(at(n), Vec3::Zero());
+      f.dinv.assign(at(n), Mat3::Zero());
+      f.B.assign(at(n), Mat36::Zero());
+      f.colors = color_nodes(*Af);
+      f.block_row.resize(at(Af->num_blocks()));
+      for (int i = 0; i < n; ++i)
+        for (int k = Af->row_start()[at(i)]; k < Af->row_start()[at(i) + 1]; ++k)
+          f.block_row[at(k)] = i;
+      f.b.setZero(3 * n);
+      f.x.setZero(3 * n);
+      f.r.setZero(3 * n);
+    }
+    if (n <= options_.coarse_size || static_cast<int>(levels_.size()) >= options_.max_levels) break;
+
+    // Aggregate the graph nodes (each holding per_super consecutive block rows); stop if
+    // coarsening stalls (a graph with no edges left, say).
+    const int per = levels_[l].per_super;
+    const int n_graph = n / per;
+    std::vector<int> graph_agg;
+    const int nc = aggregate_graph(make_graph(n_graph, graph_edges), graph_agg);
+    if (nc == 0 || nc * nb > (9 * n) / 10) break;
+
+    Level& f = levels_[l];
+    f.aggregate.resize(at(n));
+    for (int i = 0; i < n; ++i) f.aggregate[at(i)] = graph_agg[at(i / per)];
+    const std::vector<int>& agg = f.aggregate;
+    f.P.assign(at(n), Mat36::Zero());
+
+    // Members of each aggregate, by counting sort (keeps them increasing).
+    f.member_start.assign(at(nc) + 1, 0);
+    for (int i = 0; i < n; ++i) ++f.member_start[at(agg[at(i)]) + 1];
+    for (int J = 0; J < nc; ++J) f.member_start[at(J) + 1] += f.member_start[at(J)];
+    f.members.resize(at(n));
+    {
+      std::vector<int> fill(f.member_start.begin(), f.member_start.end() - 1);
+      for (int i = 0; i < n; ++i) f.members[at(fill[at(agg[at(i)])]++)] = i;
+    }
+
+    // Slots of A·P: per row, the sorted aggregates its blocks reach.
+    f.slot_start.assign(at(n) + 1, 0);
+    f.block_slot.resize(at(Af->num_blocks()));
+    f.slot_row.clear();
+    std::vector<int> slot_agg;
+    for (int i = 0; i < n; ++i) {
+      std::vector<int> reach;
+      for (int k = Af->row_start()[at(i)]; k < Af->row_start()[at(i) + 1]; ++k)
+        reach.push_back(agg[at(Af->cols()[at(k)])]);
+      std::sort(reach.begin(), reach.end());
+      reach.erase(std::unique(reach.begin(), reach.end()), reach.end());
+      const int base = static_cast<int>(slot_agg.size());
+      for (int K : reach) {
+        slot_agg.push_back(K);
+        f.slot_row.push_back(i);
+      }
+      f.slot_start[at(i) + 1] = static_cast<int>(slot_agg.size());
+      for (int k = Af->row_start()[at(i)]; k < Af->row_start()[at(i) + 1]; ++k) {
+        const int K = agg[at(Af->cols()[at(k)])];
+        f.block_slot[at(k)] =
+            base +
+            static_cast<int>(std::lower_bound(reach.begin(), reach.end(), K) - reach.begin());
+      }
+    }
+    f.AP.assign(slot_agg.size(), Mat36::Zero());
+
+    // Aggregate pairs (J, K) in order of J then K; each gathers the slots of J's members
+    // that reach K, in member order.
+    std::vector<std::pair<int, int>> agg_pairs;
+    std::vector<std::vector<int>> pair_lists;
+    for (int J = 0; J < nc; ++J) {
+      std::vector<std::pair<int, int>> hits;  // (K, slot)
+      for (int m = f.member_start[at(J)]; m < f.member_start[at(J) + 1]; ++m) {
+        const int i = f.members[at(m)];
+        for (int q = f.slot_start[at(i)]; q < f.slot_start[at(i) + 1]; ++q)
+          hits.emplace_back(slot_agg[at(q)], q);
+      }
+      std::stable_sort(hits.begin(), hits.end(),
+                       [](const auto& u, const auto& v) { return u.first < v.first; });
+      for (std::size_t h = 0; h < hits.size(); ++h) {
+        if (h == 0 || hits[h].first != hits[h - 1].first) {
+          agg_pairs.emplace_back(J, hits[h].first);
+          pair_lists.emplace_back();
+        }
+        pair_lists.back().push_back(hits[h].second);
+      }
+    }
+    f.pair_start.assign(agg_pairs.size() + 1, 0);
+    f.pair_slots.clear();
+    for (std::size_t p = 0; p < agg_pairs.size(); ++p) {
+      f.pair_slots.insert(f.pair_slots.end(), pair_lists[p].begin(), pair_lists[p].end());
+      f.pair_start[p + 1] = static_cast<int>(f.pair_slots.size());
+    }
+
+    // Coarse pattern: all nb×nb blocks of every pair.
+    Level c;
+    c.n = nb * nc;
+    c.per_super = nb;
+    std::vector<std::pair<int, int>> pairs;
+    for (const auto& [J, K] : agg_pairs)
+      for (int a = 0; a < nb; ++a)
+        for (int b = 0; b < nb; ++b)
+          if (nb * J + a < nb * K + b) pairs.emplace_back(nb * J + a, nb * K + b);
+    c.A.build_pattern(c.n, std::move(pairs));
+    f.pair_blocks.resize(agg_pairs.size() * at(nb * nb));
+    for (std::size_t p = 0; p < agg_pairs.size(); ++p)
+      for (int a = 0; a < nb; ++a)
+        for (int b = 0; b < nb; ++b)
+          f.pair_blocks[p * at(nb * nb) + at(nb * a + b)] =
+              c.A.find(nb * agg_pairs[p].first + a, nb * agg_pairs[p].second + b);
+    c.dead.assign(at(c.n), Vec3::Zero());
+
+    std::vector<std::pair<int, int>> coarse_edges;
+    for (const auto& [u, v] : graph_edges)
+      if (graph_agg[at(u)] != graph_agg[at(v)])
+        coarse_edges.emplace_back(graph_agg[at(u)], graph_agg[at(v)]);
+
+    levels_.push_back(std::move(c));
+    graph_edges = std::move(coarse_edges);
+    Af = &levels_.back().A;
+  }
+  const int nc = levels_.back().n;
+  coarse_dense_.setZero(3 * nc, 3 * nc);
+  fine_ = nullptr;
+  coarse_ok_ = false;
+}
+
+const BlockMatrix& Amg::matrix(int l) const { return l == 0 ? *fine_ : levels_[at(l)].A; }
+
+void Amg::setup_numeric(const BlockMatrix& A, const std::vector<char>& fixed,
+                        const Points3& positions) {
+  const int nb = options_.rotations ? 2 : 1;
+  const int ncol = 3 * nb;
+  fine_ = &A;
+  const int L = num_levels();
+
+  // Near-null space of level 0: translations, and rotations about the centroid.
+  {
+    Level& f = levels_[0];
+    f.fixed = fixed;
+    const Vec3 centre =
+        options_.rotations ? Vec3(positions.colwise().mean().transpose()) : Vec3::Zero();
+    for_rows(f.n, [&](Index i) {
+      Mat36& B = f.B[at(i)];
+      B.setZero();
+      B.leftCols<3>().setIdentity();
+      if (!options_.rotations) return;
+      const Vec3 d = positions.row(i).transpose() - centre;
+      // Column 3 + k is e_k × d.
+      B.col(3) << 0.0, -d.z(), d.y();
+      B.col(4) << d.z(), 0.0, -d.x();
+      B.col(5) << -d.y(), d.x(), 0.0;
+    });
+  }
+
+  for (int l = 0; l < L; ++l) {
+    Level& f = levels_[at(l)];
+    const BlockMatrix& Af = matrix(l);
+    // A decoupled unit diagonal on unknowns no coarse basis function reaches.
+    if (l > 0) {
+      for_rows(f.n, [&](Index i) {
+        f.A.block(f.A.diagonal(static_cast<int>(i))).diagonal() += f.dead[at(i)];
+      });
+    }
+    for_rows(f.n, [&](Index i) {
+      if (f.fixed[at(i)]) {
+        f.dinv[at(i)].setZero();
+      } else {
+        f.dinv[at(i)] = invert_block(Af.block(Af.diagonal(static_cast<int>(i))));
+      }
+    });
+    if (l + 1 == L) break;
+    Level& c = levels_[at(l) + 1];
+    const int nc = c.n / nb;
+
+    // Tentative prolongation: per aggregate, modified Gram–Schmidt (twice, for accuracy) on
+    // the members' rows of B, fixed rows zeroed. The factor R is the coarse near-null space.
+    for_rows(nc, [&](Index J) {
+      const int m0 = f.member_start[at(J)], m1 = f.member_start[at(J) + 1];
+      for (int m = m0; m < m1; ++m) {
+        const int i = f.members[at(m)];
+        if (f.fixed[at(i)]) {
+          f.P[at(i)].setZero();
+        } else {
+          f.P[at(i)] = f.B[at(i)];
+        }
+      }
+      Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Zero();
+      for (int a = 0; a < ncol; ++a) {
+        double before = 0.0;
+        for (int m = m0; m < m1; ++m) before += f.P[at(f.members[at(m)])].col(a).squaredNorm();
+        for (int pass = 0; pass < 2; ++pass)
+          for (int b = 0; b < a; ++b) {
+            double dot = 0.0;
+            for (int m = m0; m < m1; ++m) {
+              const Mat36& Pi = f.P[at(f.members[at(m)])];
+              dot += Pi.col(b).dot(Pi.col(a));
+            }
+            R(b, a) += dot;
+            for (int m = m0; m < m1; ++m) {
+              Mat36& Pi = f.P[at(f.members[at(m)])];
+              Pi.col(a) -= dot * Pi.col(b);
+            }
+          }
+        double after = 0.0;
+        for (int m = m0; m < m1; ++m) after += f.P[at(f.members[at(m)])].col(a).squaredNorm();
+        // A column (nearly) in the span of the previous ones carries nothing new.
+        const bool dead = !(after > 1e-12 * before) || !(after > 0.0);
+        const double norm = dead ? 0.0 : std::sqrt(after);
+        for (int m = m0; m < m1; ++m) {
+          Mat36& Pi = f.P[at(f.members[at(m)])];
+          Pi.col(a) = dead ? Vec3(Vec3::Zero()) : Vec3(Pi.col(a) / norm);
+        }
+        R(a, a) = norm;
+        c.dead[at(nb * J + a / 3)](a % 3) = dead ? 1.0 : 0.0;
+      }
+      for (int q = 0; q < nb; ++q) {
+        Mat36& Bc = c.B[at(nb * J + q)];
+        Bc.setZero();
+        Bc.leftCols(ncol) = R.block(3 * q, 0, 3, ncol);
+      }
+    });
+
+    // A·P per (row, aggregate) slot.
+    for_rows(f.n, [&](Index i) {
+      for (int q = f.slot_start[at(i)]; q < f.slot_start[at(i) + 1]; ++q) f.AP[at(q)].setZero();
+      for (int k = Af.row_start()[at(i)]; k < Af.row_start()[at(i) + 1]; ++k)
+        f.AP[at(f.block_slot[at(k)])].noalias() += Af.block(k) * f.P[at(Af.cols()[at(k)])];
+    });
+    // Pᵀ(A·P) per aggregate pair, scattered into its coarse blocks.
+    const Index npairs = static_cast<Index>(f.pair_start.size()) - 1;
+    for_rows(npairs, [&](Index p) {
+      Eigen::Matrix<double, 6, 6> S = Eigen::Matrix<double, 6, 6>::Zero();
+      for (int g = f.pair_start[at(p)]; g < f.pair_start[at(p) + 1]; ++g) {
+        const int q = f.pair_slots[at(g)];
+        S.noalias() += f.P[at(f.slot_row[at(q)])].transpose() * f.AP[at(q)];
+      }
+      for (int a = 0; a < nb; ++a)
+        for (int b = 0; b < nb; ++b)
+          c.A.block(f.pair_blocks[at(p) * at(nb * nb) + at(nb * a + b)]) =
+              S.block<3, 3>(3 * a, 3 * b);
+    });
+  }
+
+  // Coarsest level: dense Cholesky, with identity rows for fixed nodes.
+  const Level& c = levels_.back();
+  const BlockMatrix& Ac = matrix(L - 1);
+  coarse_dense_.setZero();
+  for (int I = 0; I < c.n; ++I) {
+    if (c.fixed[at(I)]) {
+      coarse_dense_.block<3, 3>(3 * I, 3 * I).setIdentity();
+      continue;
+    }
+    for (int k = Ac.row_start()[at(I)]; k < Ac.row_start()[at(I) + 1]; ++k) {
+      const int J = Ac.cols()[at(k)];
+      if (!c.fixed[at(J)]) coarse_dense_.block<3, 3>(3 * I, 3 * J) = Ac.block(k);
+    }
+  }
+  coarse_llt_.compute(coarse_dense_);
+  coarse_ok_ = coarse_llt_.info() == Eigen::Success;
+}
+
+void Amg::coarse_solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+  const Level& c = levels_.back();
+  if (coarse_ok_) {
+    x = b;
+    coarse_llt_.solveInPlace(x);
+  } else {
+    for (int I = 0; I < c.n; ++I) x.segment<3>(3 * I) = c.dinv[at(I)] * b.segment<3>(3 * I);
+  }
+  for (int I = 0; I < c.n; ++I)
+    if (c.fixed[at(I)]) x.segment<3>(3 * I).setZero();
+}
+
+void Amg::smooth(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const {
+  const Level& f = levels_[at(l)];
+  const BlockMatrix& A = matrix(l);
+  if (options_.smoother == AmgOptions::Smoother::Jacobi) {
+    const double w = options_.jacobi_weight;
+    for (int sweep = 0; sweep < options_.sweeps; ++sweep) {
+      for_rows(f.n, [&](Index i) {
+        f.r.segment<3>(3 * i) = b.segment<3>(3 * i) - A.multiply_row(static_cast<int>(i), x);
+      });
+      for_rows(f.n, [&](Index i) {
+        x.segment<3>(3 * i) += w * (f.dinv[at(i)] * f.r.segment<3>(3 * i));
+      });
+    }
+    return;
+  }
+  // Gauss–Seidel: within one colour no two nodes are coupled, so each update reads only other
+  // colours' values.
+  const int C = static_cast<int>(f.colors.size());
+  for (int sweep = 0; sweep < options_.sweeps; ++sweep) {
+    for (int cc = 0; cc < C; ++cc) {
+      const std::vector<int>& nodes = f.colors[at(forward ? cc : C - 1 - cc)];
+      for_rows(static_cast<Index>(nodes.size()), [&](Index k) {
+        const int i = nodes[at(k)];
+        if (f.fixed[at(i)]) return;
+        // b − Σ_{j≠i} A_ij x_j, as the full row product plus the diagonal term (no branch).
+        const Vec3 xi = x.segment<3>(3 * i);
+        const Vec3 s = b.segment<3>(3 * i) - A.multiply_row(i, x) + A.block(A.diagonal(i)) * xi;
+        x.segment<3>(3 * i) = f.dinv[at(i)] * s;
+      });
+    }
+  }
+}
+
+void Amg::cycle(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+  if (l + 1 == num_levels()) {
+    coarse_solve(b, x);
+    return;
+  }
+  const Level& f = levels_[at(l)];
+  const Level& c = levels_[at(l) + 1];
+  const BlockMatrix& A = matrix(l);
+
+  // Pre-smooth from zero.
+  x.setZero();
+  smooth(l, b, x, true);
+
+  // Restrict the residual: r_c = Pᵀ r.
+  for_rows(f.n, [&](Index i) {
+    if (f.fixed[at(i)]) {
+      f.r.segment<3>(3 * i).setZero();
+    } else {
+      f.r.segment<3>(3 * i) = b.segment<3>(3 * i) - A.multiply_row(static_cast<int>(i), x);
+    }
+  });
+  const int nb = options_.rotations ? 2 : 1;
+  for_rows(c.n / nb, [&](Index J) {
+    Eigen::Matrix<double, 6, 1> s = Eigen::Matrix<double, 6, 1>::Zero();
+    for (int k = f.member_start[at(J)]; k < f.member_start[at(J) + 1]; ++k) {
+      const int i = f.members[at(k)];
+      s.noalias() += f.P[at(i)].transpose() * f.r.segment<3>(3 * i);
+    }
+    c.b.segment(3 * nb * J, 3 * nb) = s.head(3 * nb);
+  });
+
+  cycle(l + 1, c.b, c.x);
+
+  // Prolong the correction to the free nodes and post-smooth in reverse colour order, which
+  // makes the cycle symmetric.
+  const double w = options_.coarse_scale;
+  for_rows(f.n, [&](Index i) {
+    Eigen::Matrix<double, 6, 1> e = Eigen::Matrix<double, 6, 1>::Zero();
+    e.head(3 * nb) = c.x.segment(3 * nb * f.aggregate[at(i)], 3 * nb);
+    x.segment<3>(3 * i).noalias() += w * (f.P[at(i)] * e);
+  });
+  smooth(l, b, x, false);
+}
+
+void Amg::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
+  cycle(0, r, z);
+  const Level& f = levels_[0];
+  for_rows(f.n, [&](Index i) {
+    if (f.fixed[at(i)]) z.segment<3>(3 * i).setZero();
+  });
+}
+
+}  // namespace lamina

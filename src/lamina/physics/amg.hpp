@@ -1,0 +1,115 @@
+#pragma once
+/// Aggregation algebraic multigrid for the 3×3-block SPD systems of the implicit step, used as
+/// a PCG preconditioner (one symmetric V-cycle per application).
+///
+/// Setup comes in two parts. The structural part, once per sparsity pattern, aggregates the
+/// node graph greedily (in node order, so it is deterministic) level after level and lays out
+/// the coarse patterns and the index lists of the Galerkin products. The numeric part, every
+/// solve, builds the tentative prolongation P from the near-null space — the three
+/// translations and, optionally, the three rotations about the current positions, which a
+/// sagging sheet bends into nearly for free — orthonormalised per aggregate, forms
+/// A_c = Pᵀ A P level by level, inverts the smoother's diagonal blocks and factors the
+/// coarsest operator densely. With rotations a coarse node carries six unknowns, stored as two
+/// consecutive 3×3 block rows.
+///
+/// Fixed nodes get zero rows of P, so each coarse operator is the Galerkin product of A_ff,
+/// the matrix PCG actually solves; coarse unknowns left with a zero column (an aggregate of
+/// fixed nodes, or a rotation an aggregate too small to carry) get a decoupled unit diagonal.
+///
+/// Every loop writes whole rows and every sum runs in a fixed order, so the result is the same
+/// bits for any thread count. apply() allocates nothing.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <utility>
+#include <vector>
+
+#include "lamina/core/types.hpp"
+#include "lamina/physics/block_matrix.hpp"
+#include "lamina/physics/pcg.hpp"
+
+namespace lamina {
+
+struct AmgOptions {
+  enum class Smoother {
+    GaussSeidel,  ///< multicoloured block Gauss–Seidel: forward before, backward after
+    Jacobi,       ///< damped block-Jacobi
+  };
+  int coarse_size = 96;  ///< stop coarsening once a level has at most this many block rows
+  bool rotations =
+      false;  ///< add rotations to the near-null space (fewer iterations, dearer setup)
+  int max_levels = 12;
+  Smoother smoother = Smoother::GaussSeidel;
+  int sweeps = 2;              ///< smoothing sweeps before and after the coarse correction
+  double jacobi_weight = 0.6;  ///< damping of the Jacobi smoother
+  /// Scale of the coarse-grid correction; piecewise-constant prolongation underestimates
+  /// smooth errors, and over-correcting (1 < s < 2) keeps the V-cycle SPD.
+  double coarse_scale = 1.0;
+};
+
+class Amg final : public Preconditioner {
+ public:
+  explicit Amg(AmgOptions options = {});
+
+  /// Structural setup for A's pattern (|N| block rows), aggregating the graph of node pairs
+  /// `edges` (pairs of distinct nodes in [0, |N|), any order, duplicates allowed). Passing
+  /// the membrane edges rather than A's full pattern (which also holds hinge diagonals) keeps
+  /// aggregates compact.
+  void setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges);
+  /// As above, aggregating the graph of A's off-diagonal blocks.
+  void setup_structure(const BlockMatrix& A);
+
+  /// Numeric setup from A's current values (same pattern as in setup_structure), the fixed
+  /// mask (|N| entries) and the node positions that span the rotations (|N|×3; unused, and may
+  /// be empty, without options().rotations). A is referenced, not copied: it must outlive the
+  /// following apply() calls and keep its values.
+  void setup_numeric(const BlockMatrix& A, const std::vector<char>& fixed,
+                     const Points3& positions);
+
+  /// z = V(r): one V-cycle from a zero guess; vectors of length 3·|N|, zero on fixed rows.
+  void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const override;
+
+  int num_levels() const { return static_cast<int>(levels_.size()); }
+  /// Block rows of level l (0 = the fine matrix).
+  int level_size(int l) const { return levels_[static_cast<std::size_t>(l)].n; }
+  const AmgOptions& options() const { return options_; }
+
+ private:
+  using Mat36 = Eigen::Matrix<double, 3, 6>;
+  struct Level {
+    int n = 0;          ///< block rows
+    int per_super = 1;  ///< consecutive block rows per graph node (1 on level 0, else 1 or 2)
+    BlockMatrix A;      ///< the level operator (unused on level 0, which is the caller's matrix)
+    std::vector<char> fixed;               ///< |n|; all zero below level 0
+    std::vector<Vec3> dead;                ///< |n| 1 on unknowns whose column of P is zero
+    std::vector<Mat3> dinv;                ///< inverted diagonal blocks, zero on fixed rows
+    std::vector<std::vector<int>> colors;  ///< block rows per colour, for Gauss–Seidel
+    std::vector<int> block_row;            ///< row of every block of A
+    std::vector<Mat36> B;                  ///< |n| rows of the near-null space
+    // Transfer to the next level (empty on the coarsest).
+    std::vector<Mat36> P;                    ///< |n| rows of P (3·unknowns-per-aggregate used)
+    std::vector<int> aggregate;              ///< |n| aggregate of each block row
+    std::vector<int> member_start, members;  ///< aggregate → its block rows, increasing
+    // A·P is kept per (row, neighbouring aggregate) slot; slot_start is per row.
+    std::vector<int> slot_start, block_slot, slot_row;
+    std::vector<Mat36> AP;
+    // Pairs of neighbouring aggregates (J, K), one per coarse 3·k×3·k block: the slots of
+    // J's members that meet K, and the coarse blocks the pair fills.
+    std::vector<int> pair_start, pair_slots, pair_blocks;
+    // Work vectors (3n); b and x of level 0 are the caller's r and z.
+    mutable Eigen::VectorXd b, x, r;
+  };
+
+  const BlockMatrix& matrix(int l) const;
+  void cycle(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
+  void smooth(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const;
+  void coarse_solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
+
+  AmgOptions options_;
+  std::vector<Level> levels_;
+  const BlockMatrix* fine_ = nullptr;
+  Eigen::MatrixXd coarse_dense_;
+  Eigen::LLT<Eigen::MatrixXd> coarse_llt_;
+  bool coarse_ok_ = false;  ///< false if the coarsest factorisation failed (block-Jacobi then)
+};
+
+}  // namespace lamina

@@ -1,0 +1,127 @@
+// The command line as a user runs it: output folder contract, refusals, exit codes.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "support/test_support.hpp"
+
+namespace lamina {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string bin() { return test::lamina_binary(); }
+std::string scene(const std::string& name) { return (test::source_dir() / "scenes" / name).string(); }
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(Cli, RunWritesAFolderThatFollowsTheOutputContract) {
+  const fs::path out = test::fresh_dir("cli_run") / "out";
+  const auto r = test::run_command(bin() + " run " + scene("default.json") + " -o " + out.string() +
+                                   " --frames 3 --progress none --set mesh.max_edge=0.05");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto check = test::run_command("python3 " + test::check_output_tool() + " " + out.string() +
+                                       " --require cuts new_cuts fragments springs_alive min_angle_deg");
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  EXPECT_NE(check.out.find("3 frames"), std::string::npos) << check.out;
+  // The manifest lists every frame's files and the resolved scene records the override.
+  const auto manifest = nlohmann::json::parse(slurp(out / "manifest.json"));
+  EXPECT_EQ(manifest["frames"].size(), 4u);
+  const auto resolved = nlohmann::json::parse(slurp(out / "scene.resolved.json"));
+  EXPECT_DOUBLE_EQ(resolved["mesh"]["max_edge"].get<double>(), 0.05);
+  EXPECT_EQ(resolved["time"]["frames"].get<int>(), 3);
+  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(summary["status"], "completed");
+  EXPECT_EQ(summary["frames_done"], 3);
+  // info reads it back.
+  const auto info = test::run_command(bin() + " info " + out.string());
+  EXPECT_EQ(info.exit_code, 0);
+  EXPECT_NE(info.out.find("completed"), std::string::npos) << info.out;
+}
+
+TEST(Cli, ExistingOutputIsRefusedAndLeftUntouched) {
+  const fs::path out = test::fresh_dir("cli_refuse") / "out";
+  const std::string base = bin() + " run " + scene("default.json") + " -o " + out.string() +
+                           " --frames 1 --progress none --set mesh.max_edge=0.06";
+  ASSERT_EQ(test::run_command(base).exit_code, 0);
+  const std::string stats = slurp(out / "stats.jsonl"), manifest = slurp(out / "manifest.json");
+  const auto again = test::run_command(base);
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
+  EXPECT_EQ(slurp(out / "stats.jsonl"), stats);
+  EXPECT_EQ(slurp(out / "manifest.json"), manifest);
+  // --force replaces it; a folder that is not a run folder is never wiped.
+  EXPECT_EQ(test::run_command(base + " --force").exit_code, 0);
+  const fs::path other = test::fresh_dir("cli_refuse_other");
+  std::ofstream(other / "precious.txt") << "keep me";
+  const auto wipe = test::run_command(bin() + " run " + scene("default.json") + " -o " + other.string() +
+                                      " --frames 1 --progress none --force");
+  EXPECT_EQ(wipe.exit_code, 2);
+  EXPECT_EQ(slurp(other / "precious.txt"), "keep me");
+}
+
+TEST(Cli, ExitCodesForBadInput) {
+  const fs::path dir = test::fresh_dir("cli_bad");
+  std::ofstream(dir / "syntax.json") << "{ \"version\": 1, \n  \"name\": }";
+  std::ofstream(dir / "type.json") << R"({ "version": 1, "materials": { "p": { "density": "heavy" } }, "sheet": { "size": [1, 1] } })";
+  struct Case {
+    std::string args;
+    int code;
+    std::string mentions;
+  };
+  const std::vector<Case> cases = {
+      {"run " + (dir / "missing.json").string(), 66, "missing.json"},
+      {"run " + (dir / "syntax.json").string() + " -o " + (dir / "o1").string(), 65, "syntax.json:2:"},
+      {"run " + (dir / "type.json").string() + " -o " + (dir / "o2").string(), 65, "/materials/p/density"},
+      {"validate " + (dir / "type.json").string(), 65, "/materials/p/density"},
+      {"run " + scene("default.json") + " --frames -3", 2, "frames"},
+      {"frobnicate", 2, ""},
+      {"run " + scene("default.json") + " -o " + (dir / "o3").string() + " --set mesh.nonsense=1", 2, "mesh.nonsense"},
+  };
+  for (const Case& c : cases) {
+    const auto r = test::run_command(bin() + " " + c.args);
+    EXPECT_EQ(r.exit_code, c.code) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.mentions), std::string::npos) << c.args << "\n" << r.err;
+  }
+  // Nothing was written for the refused runs.
+  EXPECT_FALSE(fs::exists(dir / "o1"));
+  EXPECT_FALSE(fs::exists(dir / "o2"));
+  EXPECT_FALSE(fs::exists(dir / "o3"));
+}
+
+TEST(Cli, ValidatePrintsTheResolvedSceneAndSchemaListsSections) {
+  const auto v = test::run_command(bin() + " validate " + scene("default.json"));
+  ASSERT_EQ(v.exit_code, 0) << v.err;
+  const auto j = nlohmann::json::parse(v.out);
+  EXPECT_EQ(j["name"], "default");
+  EXPECT_TRUE(j["materials"]["paper"].contains("rayleigh_beta"));
+  const auto s = test::run_command(bin() + " schema");
+  ASSERT_EQ(s.exit_code, 0);
+  const auto schema = nlohmann::json::parse(s.out);
+  EXPECT_FALSE(schema.empty());
+}
+
+TEST(Cli, SameSceneGivesSameBytesWithOneAndTwoThreads) {
+  const fs::path dir = test::fresh_dir("cli_determinism");
+  const std::string base = bin() + " run " + scene("default.json") + " --frames 4 --progress none --set mesh.max_edge=0.05";
+  ASSERT_EQ(test::run_command(base + " --threads 1 -o " + (dir / "a").string()).exit_code, 0);
+  ASSERT_EQ(test::run_command(base + " --threads 2 -o " + (dir / "b").string()).exit_code, 0);
+  ASSERT_EQ(test::run_command(base + " --threads 2 -o " + (dir / "c").string()).exit_code, 0);
+  int compared = 0;
+  for (const auto& e : fs::directory_iterator(dir / "a" / "frames")) {
+    const std::string name = e.path().filename().string();
+    const std::string a = slurp(e.path());
+    EXPECT_EQ(a, slurp(dir / "b" / "frames" / name)) << name;
+    EXPECT_EQ(a, slurp(dir / "c" / "frames" / name)) << name;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 5);
+  EXPECT_EQ(slurp(dir / "a" / "scene.resolved.json"), slurp(dir / "b" / "scene.resolved.json"));
+}
+
+}  // namespace
+}  // namespace lamina

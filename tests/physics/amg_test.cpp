@@ -1,0 +1,189 @@
+// Aggregation multigrid as the PCG preconditioner of the implicit step.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cstring>
+
+#include "grid_fixture.hpp"
+#include "lamina/core/rng.hpp"
+#include "lamina/physics/amg.hpp"
+#include "lamina/physics/integrator.hpp"
+#include "lamina/physics/sheet_model.hpp"
+
+namespace lamina {
+namespace {
+
+// A paper sheet of side L on an n×n grid (1 cm cells for L = 0.01 n), stretched by 0.5 %,
+// lifted into a shallow bump and jittered, so the membranes pull in-plane as well as out of
+// plane. Two corners are pinned where they are, or the whole v = 0 edge with `pin_edge`.
+struct SheetProblem {
+  SheetModel model;
+  SheetState state;
+  std::vector<char> pinned;
+  Points3 target;
+};
+
+SheetProblem sheet_problem(double L, int n, bool pin_edge = false) {
+  const MaterialMesh mesh = test::grid_mesh(L, L, n, n);
+  SheetProblem p;
+  p.model = build_sheet_model(test::paper_scene(), mesh, {test::uncut_topology(mesh)});
+  const int N = p.model.num_nodes();
+  p.state.x.resize(N, 3);
+  p.state.v = Points3::Zero(N, 3);
+  Rng rng(11);
+  const double h = L / n;
+  for (int i = 0; i < N; ++i) {
+    const double u = mesh.X(i, 0), v = mesh.X(i, 1);
+    p.state.x.row(i) << 1.005 * u + 0.05 * h * rng.uniform(-1, 1),
+        v + 0.05 * h * rng.uniform(-1, 1),
+        0.02 * L * std::sin(M_PI * u / L) * std::sin(M_PI * v / L);
+  }
+  p.pinned.assign(static_cast<std::size_t>(N), 0);
+  if (pin_edge) {
+    for (int i = 0; i <= n; ++i) p.pinned[static_cast<std::size_t>(i)] = 1;
+  } else {
+    p.pinned[0] = 1;
+    p.pinned[static_cast<std::size_t>(n)] = 1;
+  }
+  p.target = p.state.x;
+  return p;
+}
+
+StepReport step_with(SheetProblem& p, PreconditionerKind kind, double tolerance,
+                     const AmgOptions& amg = {}) {
+  Integrator integ(p.model, amg);
+  StepOptions opt;
+  opt.preconditioner = kind;
+  opt.pcg_tolerance = tolerance;
+  opt.pcg_max_iterations = 20000;
+  Points3 reaction;
+  return integ.step(p.model, p.state, p.pinned, p.target, opt, reaction);
+}
+
+// A = M + c·K̂ of the problem's current shape, assembled directly, for tests of the
+// preconditioner on its own.
+BlockMatrix system_matrix(const SheetProblem& p, double c) {
+  BlockMatrix A;
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& e : p.model.elements)
+    for (int i = 0; i < 3; ++i) pairs.emplace_back(e.nodes[i], e.nodes[(i + 1) % 3]);
+  A.build_pattern(p.model.num_nodes(), pairs);
+  for (int i = 0; i < p.model.num_nodes(); ++i)
+    A.block(A.diagonal(i)) += p.model.mass[static_cast<std::size_t>(i)] * Mat3::Identity();
+  for (const auto& e : p.model.elements) {
+    const auto& x = p.state.x;
+    const MembraneKinematics kin =
+        membrane_kinematics(x.row(e.nodes[0]), x.row(e.nodes[1]), x.row(e.nodes[2]), e.rest);
+    const Eigen::Matrix<double, 9, 9> K = membrane_stiffness(kin.R, e.rest);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        A.block(A.find(e.nodes[i], e.nodes[j])) += c * K.block<3, 3>(3 * i, 3 * j);
+  }
+  return A;
+}
+
+TEST(Amg, HierarchyCoarsensToTheCoarseSize) {
+  SheetProblem p = sheet_problem(0.6, 60);
+  const BlockMatrix A = system_matrix(p, 2.6e-4);
+  Amg amg;
+  amg.setup_structure(A);
+  ASSERT_GE(amg.num_levels(), 3);
+  EXPECT_EQ(amg.level_size(0), 61 * 61);
+  for (int l = 1; l < amg.num_levels(); ++l) {
+    // Distance-one aggregates on a triangle grid hold about 5–9 nodes.
+    EXPECT_LT(amg.level_size(l) * 4, amg.level_size(l - 1)) << "level " << l;
+  }
+  EXPECT_LE(amg.level_size(amg.num_levels() - 1), amg.options().coarse_size);
+}
+
+TEST(Amg, VCycleIsSymmetricPositiveDefinite) {
+  // A pinned edge makes whole aggregates fixed, which the coarse levels must drop.
+  SheetProblem p = sheet_problem(0.4, 40, true);
+  const BlockMatrix A = system_matrix(p, 2.6e-4);
+  for (int variant = 0; variant < 3; ++variant) {
+    AmgOptions o;
+    o.smoother = variant == 1 ? AmgOptions::Smoother::Jacobi : AmgOptions::Smoother::GaussSeidel;
+    o.rotations = variant == 2;
+    o.coarse_size = 40;
+    SCOPED_TRACE(variant);
+    Amg amg(o);
+    amg.setup_structure(A);
+    amg.setup_numeric(A, p.pinned, p.state.x);
+    const Eigen::Index n = 3 * A.block_rows();
+    Rng rng(3);
+    Eigen::VectorXd u(n), v(n), Pu(n), Pv(n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const bool fixed = p.pinned[static_cast<std::size_t>(k / 3)] != 0;
+      u[k] = fixed ? 0.0 : rng.uniform(-1, 1);
+      v[k] = fixed ? 0.0 : rng.uniform(-1, 1);
+    }
+    amg.apply(u, Pu);
+    amg.apply(v, Pv);
+    EXPECT_NEAR(u.dot(Pv), v.dot(Pu), 1e-10 * std::abs(u.dot(Pv)));
+    EXPECT_GT(u.dot(Pu), 0.0);
+    for (std::size_t i = 0; i < p.pinned.size(); ++i) {
+      if (p.pinned[i]) {
+        EXPECT_EQ(Pu.segment<3>(3 * static_cast<Eigen::Index>(i)), Vec3::Zero());
+      }
+    }
+  }
+}
+
+TEST(Amg, MatchesBlockJacobiSolution) {
+  SheetProblem jac = sheet_problem(0.3, 30);
+  const StepReport rj = step_with(jac, PreconditionerKind::BlockJacobi, 1e-10);
+  ASSERT_TRUE(rj.pcg.converged);
+  const double scale = jac.state.v.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 0.0);
+  for (const bool rotations : {false, true}) {
+    SCOPED_TRACE(rotations ? "with rotations" : "translations only");
+    AmgOptions o;
+    o.rotations = rotations;
+    SheetProblem amg = sheet_problem(0.3, 30);
+    const StepReport ra = step_with(amg, PreconditionerKind::Amg, 1e-10, o);
+    ASSERT_TRUE(ra.pcg.converged);
+    // Both solve the same system to 1e-10; the velocities agree to the conditioning of A.
+    EXPECT_LT((jac.state.v - amg.state.v).cwiseAbs().maxCoeff(), 1e-6 * scale);
+    EXPECT_LT(ra.pcg.iterations * 5, rj.pcg.iterations)
+        << "AMG " << ra.pcg.iterations << " vs block-Jacobi " << rj.pcg.iterations;
+  }
+}
+
+TEST(Amg, IterationsGrowSlowlyUnderRefinement) {
+  // The same 0.4 m sheet at 2 cm and 0.5 cm cells: 16× the nodes.
+  int iterations[3] = {0, 0, 0};
+  const int cells[3] = {20, 40, 80};
+  for (int k = 0; k < 3; ++k) {
+    SheetProblem p = sheet_problem(0.4, cells[k]);
+    const StepReport r = step_with(p, PreconditionerKind::Amg, 1e-6);
+    ASSERT_TRUE(r.pcg.converged);
+    iterations[k] = r.pcg.iterations;
+  }
+  // Measured 11, 16, 21.
+  std::printf("AMG-PCG iterations at %d, %d, %d cells per side: %d, %d, %d\n", cells[0], cells[1],
+              cells[2], iterations[0], iterations[1], iterations[2]);
+  EXPECT_LE(iterations[1], 1.5 * iterations[0]);
+  EXPECT_LE(iterations[2], 1.5 * iterations[1]);
+}
+
+TEST(Amg, OneAndTwoThreadsGiveTheSameBits) {
+  auto run = [](int threads) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    SheetProblem p = sheet_problem(0.6, 60);
+    Integrator integ(p.model);
+    StepOptions opt;
+    Points3 reaction;
+    int iterations = 0;
+    for (int s = 0; s < 3; ++s)
+      iterations += integ.step(p.model, p.state, p.pinned, p.target, opt, reaction).pcg.iterations;
+    EXPECT_GT(iterations, 0);
+    return p.state;
+  };
+  const SheetState one = run(1), two = run(2);
+  ASSERT_EQ(one.x.size(), two.x.size());
+  EXPECT_EQ(std::memcmp(one.x.data(), two.x.data(), sizeof(double) * one.x.size()), 0);
+  EXPECT_EQ(std::memcmp(one.v.data(), two.v.data(), sizeof(double) * one.v.size()), 0);
+}
+
+}  // namespace
+}  // namespace lamina

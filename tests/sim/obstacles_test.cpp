@@ -1,0 +1,86 @@
+// Sheet against obstacles through the whole pipeline: nothing ends a substep inside, and a
+// dynamic ball gives momentum to the sheet it hits.
+#include <gtest/gtest.h>
+
+#include "sim_fixture.hpp"
+
+namespace lamina {
+namespace {
+
+struct Case {
+  const char* name;
+  const char* obstacle;
+};
+
+class Drape : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Drape, NoNodeEndsASubstepInsideTheObstacle) {
+  // A sheet dropped from 5 cm onto the obstacle; one substep per frame, so every substep is
+  // checked. The sheet falls ~0.4 m in the 0.3 s simulated, well into the obstacle's space.
+  const std::string json = std::string(R"({
+    "version": 1, "time": { "fps": 300, "substeps": 1, "frames": 90 },
+    "materials": { "paper": {} },
+    "sheet": { "size": [0.4, 0.4], "placement": { "origin": [-0.2, -0.2, 0.05] } },
+    "mesh": { "max_edge": 0.04 },
+    "obstacles": [ )") + GetParam().obstacle + "] }";
+  Simulation sim(test::scene_from(json));
+  double worst = 1e9;
+  int touching_frames = 0;
+  for (int f = 0; f < 90; ++f) {
+    const FrameStats st = sim.advance_frame();
+    touching_frames += st.contacts > 0;
+    const ObstacleState& ob = sim.obstacles()[0];
+    for (int n = 0; n < sim.model().num_nodes(); ++n)
+      worst = std::min(worst, ob.shape->signed_distance(ob.pose, sim.state().x.row(n).transpose(), nullptr));
+  }
+  EXPECT_GT(touching_frames, 30) << "the sheet must actually rest on the obstacle";
+  EXPECT_GE(worst, -1e-9) << "a node ended a substep inside";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shapes, Drape,
+    ::testing::Values(Case{"sphere", R"({ "type": "sphere", "center": [0, 0, -0.1], "radius": 0.1 })"},
+                      Case{"plane", R"({ "type": "plane", "point": [0, 0, -0.02], "normal": [0, 0.2, 1] })"},
+                      Case{"box", R"({ "type": "box", "center": [0, 0, -0.1], "size": [0.2, 0.15, 0.2] })"},
+                      Case{"mesh", R"({ "type": "mesh", "path": "assets/cube.obj",
+                                        "keyframes": [ { "t": 0, "translate": [0, 0, -0.55], "rotate_deg": [0, 0, 30] } ] })"},
+                      Case{"moving_box", R"({ "type": "box", "center": [0, 0, -0.3], "size": [0.1, 0.1, 0.1],
+                                              "keyframes": [ { "t": 0, "translate": [0, 0, 0] },
+                                                             { "t": 0.3, "translate": [0, 0, 0.5] } ] })"}),
+    [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
+
+TEST(DynamicBall, BallDroppedOnHeldSheetSlowsDownAndPushesTheSheet) {
+  // A 0.2 kg ball falls from 10 cm onto a sheet held at its four corners.
+  const Scene scene = test::scene_from(R"({
+    "version": 1, "time": { "fps": 60, "substeps": 10, "frames": 24 },
+    "materials": { "paper": {} },
+    "sheet": { "size": [0.4, 0.4], "placement": { "origin": [-0.2, -0.2, 0] } },
+    "mesh": { "max_edge": 0.03 },
+    "handles": [
+      { "region": { "circle": { "center": [0, 0], "radius": 0.02 } } },
+      { "region": { "circle": { "center": [0.4, 0], "radius": 0.02 } } },
+      { "region": { "circle": { "center": [0, 0.4], "radius": 0.02 } } },
+      { "region": { "circle": { "center": [0.4, 0.4], "radius": 0.02 } } } ],
+    "obstacles": [ { "type": "sphere", "center": [0, 0, 0.15], "radius": 0.05, "dynamic": true, "mass": 0.2,
+                     "velocity": [0, 0, 0] } ]
+  })");
+  Simulation sim(scene);
+  double hit_time = -1.0;
+  for (int f = 0; f < scene.time.frames; ++f) {
+    const FrameStats st = sim.advance_frame();
+    if (hit_time < 0 && st.contacts > 0) hit_time = sim.time();
+  }
+  ASSERT_GT(hit_time, 0.0) << "the ball never reached the sheet";
+  // Free fall would give v = −g t by now; the sheet has taken momentum from the ball.
+  const double free_fall = -9.81 * sim.time();
+  const double vz = sim.obstacles()[0].velocity.z();
+  EXPECT_GT(vz, free_fall + 0.5) << "ball velocity " << vz << " vs free fall " << free_fall;
+  // The ball rests on (or bounces in) the sheet: it is above where it would be in free fall.
+  const double z = sim.obstacles()[0].pose.translation.z() + 0.15;
+  EXPECT_GT(z, 0.15 - 0.5 * 9.81 * sim.time() * sim.time() + 0.05);
+  // And the sheet under it sagged.
+  EXPECT_LT(sim.state().x.col(2).minCoeff(), -0.01);
+}
+
+}  // namespace
+}  // namespace lamina
