@@ -25,6 +25,20 @@ int fail(const lamina::Error& e) {
   return e.exit_code();
 }
 
+lamina::ProgressMode progress_mode(const std::string& name) {
+  if (name == "bar") return lamina::ProgressMode::Bar;
+  if (name == "plain") return lamina::ProgressMode::Plain;
+  if (name == "json") return lamina::ProgressMode::Json;
+  if (name == "none") return lamina::ProgressMode::None;
+  return lamina::ProgressMode::Auto;
+}
+
+int report(const lamina::RunOutcome& r) {
+  if (r.exit_code != 0) std::fprintf(stderr, "lamina: %s\n", r.reason.c_str());
+  else std::fprintf(stderr, "lamina: %d frames in %s\n", r.frames_done, r.out.string().c_str());
+  return r.exit_code;
+}
+
 /// `lamina info OUT`: a short summary of a run folder.
 int info(const std::filesystem::path& out) {
   const auto manifest = nlohmann::json::parse(lamina::read_file(out / "manifest.json"));
@@ -70,6 +84,19 @@ int main(int argc, char** argv) {
   run->add_option("--progress", progress, "progress on stderr")
       ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}));
   run->add_flag("--force", req.force, "replace an existing output folder");
+  int checkpoint_every = -1;
+  run->add_option("--checkpoint-every", checkpoint_every, "write a checkpoint every K frames (overrides output.checkpoint_every)")
+      ->check(CLI::PositiveNumber);
+
+  auto* resume = app.add_subcommand("resume", "continue a run from its newest valid checkpoint");
+  lamina::ResumeRequest rreq;
+  std::string resume_path, resume_progress = "auto";
+  int resume_frames = 0;
+  resume->add_option("out", resume_path, "run folder")->required();
+  resume->add_option("--frames", resume_frames, "run to this many frames (default: the run's)")->check(CLI::PositiveNumber);
+  resume->add_option("--threads", rreq.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  resume->add_option("--progress", resume_progress, "progress on stderr")
+      ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}));
 
   auto* validate = app.add_subcommand("validate", "check a scene and print it with every default filled in");
   std::string validate_path;
@@ -112,19 +139,23 @@ int main(int argc, char** argv) {
       if (!out.empty()) req.out = out;
       if (frames > 0) req.frames = frames;
       if (run->count("--seed")) req.seed = seed;
-      req.progress = progress == "bar"     ? lamina::ProgressMode::Bar
-                     : progress == "plain" ? lamina::ProgressMode::Plain
-                     : progress == "json"  ? lamina::ProgressMode::Json
-                     : progress == "none"  ? lamina::ProgressMode::None
-                                           : lamina::ProgressMode::Auto;
+      if (checkpoint_every >= 0) req.checkpoint_every = checkpoint_every;
+      req.progress = progress_mode(progress);
       req.argv.assign(argv, argv + argc);
       req.interrupt = &g_interrupted;
       std::signal(SIGINT, on_signal);
       std::signal(SIGTERM, on_signal);
-      const lamina::RunOutcome r = lamina::run_scene(req);
-      if (r.exit_code != 0) std::fprintf(stderr, "lamina: %s\n", r.reason.c_str());
-      else std::fprintf(stderr, "lamina: wrote %d frames to %s\n", r.frames_done, r.out.string().c_str());
-      return r.exit_code;
+      return report(lamina::run_scene(req));
+    }
+    if (*resume) {
+      rreq.out = resume_path;
+      if (resume_frames > 0) rreq.frames = resume_frames;
+      rreq.progress = progress_mode(resume_progress);
+      rreq.argv.assign(argv, argv + argc);
+      rreq.interrupt = &g_interrupted;
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      return report(lamina::resume_run(rreq));
     }
     if (*validate) {
       const lamina::Scene s = lamina::load_scene(validate_path, validate_sets);

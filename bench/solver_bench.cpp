@@ -50,14 +50,17 @@ const HangingSheet& hanging_sheet(int n) {
   return h;
 }
 
-// Arguments: cells per side, threads, preconditioner (0 block-Jacobi, 1 AMG).
+// Arguments: cells per side, threads, preconditioner (0 block-Jacobi, 1 AMG, 2 AMG with
+// rotations in the near-null space).
 void BM_Substep(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   const int threads = static_cast<int>(st.range(1));
   const auto kind = st.range(2) == 0 ? PreconditionerKind::BlockJacobi : PreconditionerKind::Amg;
   const HangingSheet& h = hanging_sheet(n);
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-  Integrator integrator(h.model);
+  AmgOptions amg;
+  amg.rotations = st.range(2) == 2;
+  Integrator integrator(h.model, amg);
   SheetState s = h.start;
   StepOptions opt;
   opt.preconditioner = kind;
@@ -75,19 +78,21 @@ void BM_Substep(benchmark::State& st) {
   st.counters["pcg_iters"] = iterations / steps;
   st.counters["solve_ms"] = 1e3 * solve / steps;
   st.counters["unconverged"] = unconverged;
-  st.SetLabel(kind == PreconditionerKind::Amg ? "amg" : "block-jacobi");
+  st.SetLabel(kind == PreconditionerKind::BlockJacobi ? "block-jacobi"
+              : amg.rotations                         ? "amg+rotations"
+                                                      : "amg");
 }
 
 // 71² and 158² cells: 10 082 and 49 928 triangles.
 BENCHMARK(BM_Substep)
     ->ArgNames({"cells", "threads", "amg"})
-    ->ArgsProduct({{71}, {1, 2}, {0, 1}})
+    ->ArgsProduct({{71}, {1, 2}, {0, 1, 2}})
     ->Iterations(30)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_Substep)
     ->ArgNames({"cells", "threads", "amg"})
-    ->ArgsProduct({{158}, {1, 2}, {0, 1}})
+    ->ArgsProduct({{158}, {1, 2}, {0, 1, 2}})
     ->Iterations(10)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -167,10 +167,12 @@ TEST(Amg, IterationsGrowSlowlyUnderRefinement) {
 }
 
 TEST(Amg, OneAndTwoThreadsGiveTheSameBits) {
-  auto run = [](int threads) {
+  auto run = [](int threads, bool rotations) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     SheetProblem p = sheet_problem(0.6, 60);
-    Integrator integ(p.model);
+    AmgOptions o;
+    o.rotations = rotations;
+    Integrator integ(p.model, o);
     StepOptions opt;
     Points3 reaction;
     int iterations = 0;
@@ -179,10 +181,13 @@ TEST(Amg, OneAndTwoThreadsGiveTheSameBits) {
     EXPECT_GT(iterations, 0);
     return p.state;
   };
-  const SheetState one = run(1), two = run(2);
-  ASSERT_EQ(one.x.size(), two.x.size());
-  EXPECT_EQ(std::memcmp(one.x.data(), two.x.data(), sizeof(double) * one.x.size()), 0);
-  EXPECT_EQ(std::memcmp(one.v.data(), two.v.data(), sizeof(double) * one.v.size()), 0);
+  for (const bool rotations : {false, true}) {
+    SCOPED_TRACE(rotations ? "with rotations" : "translations only");
+    const SheetState one = run(1, rotations), two = run(2, rotations);
+    ASSERT_EQ(one.x.size(), two.x.size());
+    EXPECT_EQ(std::memcmp(one.x.data(), two.x.data(), sizeof(double) * one.x.size()), 0);
+    EXPECT_EQ(std::memcmp(one.v.data(), two.v.data(), sizeof(double) * one.v.size()), 0);
+  }
 }
 
 }  // namespace

@@ -7,7 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "lamina/core/types.hpp"
 #include "lamina/io/ply.hpp"
+#include "lamina/io/pvd_collection.hpp"
 #include "lamina/mesh/material_mesh.hpp"
 
 namespace lamina {
@@ -26,12 +28,29 @@ class RunFolder {
   std::filesystem::path stats_path() const { return root_ / "stats.jsonl"; }
   std::filesystem::path frame_path(int layer, int frame) const;
   std::filesystem::path material_path(int frame) const;
+  std::filesystem::path checkpoint_path(int frame) const;
+  std::filesystem::path obj_path(int layer, int frame) const;
+  std::filesystem::path mtl_path(int layer) const;
+  std::filesystem::path vtu_path(int layer, int frame) const;
+  std::filesystem::path pvd_path() const { return root_ / "lamina.pvd"; }
 
   void write_json(const std::string& name, const nlohmann::ordered_json& j) const;
   void append_stats(const nlohmann::ordered_json& line) const;
   /// Writes layer L of frame F; returns the file's name relative to the root.
   std::string write_layer(int layer, int frame, const LayerFrame& fr, const std::vector<std::string>& comments) const;
   std::string write_material(int frame, const MaterialMesh& mesh) const;
+  /// Writes layer L of frame F as OBJ (obj/ is made on first use), texture coordinates
+  /// normalised by the sheet's material-space box (uv_min, uv_size), and the layer's MTL in
+  /// `color` if it is not there yet. Returns the files written, relative to the root: the
+  /// OBJ, and the MTL the first time.
+  std::vector<std::string> write_layer_obj(int layer, int frame, const LayerFrame& fr,
+                                           const Vec3& color, const Vec2& uv_min,
+                                           const Vec2& uv_size) const;
+  /// Writes layer L of frame F (at `time`, s) as VTU (vtu/ is made on first use); returns
+  /// the file's name relative to the root, which is also its name relative to lamina.pvd.
+  std::string write_layer_vtu(int layer, int frame, double time, const LayerFrame& fr) const;
+  /// Rewrites lamina.pvd, so it lists exactly the VTU files written so far.
+  void write_pvd(const PvdCollection& pvd) const;
 
  private:
   explicit RunFolder(std::filesystem::path root) : root_(std::move(root)) {}

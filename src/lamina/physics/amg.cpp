@@ -151,7 +151,15 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
   levels_.emplace_back();
   levels_[0].n = A.block_rows();
   std::vector<std::pair<int, int>> graph_edges = edges;
-  const BlockMatrix* Af = &A;
+  // Level 0 keeps only A's blocks along graph edges; the rest (hinge wing tips, light
+  // couplings) are dropped onto the diagonal in setup_numeric, which halves the smoother's
+  // work and leaves a matrix Ã ⪰ A that is as good a preconditioner.
+  levels_[0].A.build_pattern(A.block_rows(), edges);
+  fine_map_.resize(static_cast<std::size_t>(A.num_blocks()));
+  for (int i = 0; i < A.block_rows(); ++i)
+    for (int k = A.row_start()[at(i)]; k < A.row_start()[at(i) + 1]; ++k)
+      fine_map_[at(k)] = levels_[0].A.find(i, A.cols()[at(k)]);
+  const BlockMatrix* Af = &levels_[0].A;
   while (true) {
     const std::size_t l = levels_.size() - 1;
     const int n = levels_[l].n;
@@ -279,18 +287,35 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
   }
   const int nc = levels_.back().n;
   coarse_dense_.setZero(3 * nc, 3 * nc);
-  fine_ = nullptr;
   coarse_ok_ = false;
 }
 
-const BlockMatrix& Amg::matrix(int l) const { return l == 0 ? *fine_ : levels_[at(l)].A; }
+const BlockMatrix& Amg::matrix(int l) const { return levels_[at(l)].A; }
 
 void Amg::setup_numeric(const BlockMatrix& A, const std::vector<char>& fixed,
                         const Points3& positions) {
   const int nb = options_.rotations ? 2 : 1;
   const int ncol = 3 * nb;
-  fine_ = &A;
   const int L = num_levels();
+
+  // Level-0 operator Ã: A's blocks on the kept pattern; a dropped block B_ij (free j) adds
+  // ‖B_ij‖_F·I to the diagonal, so [[cI, −B], [−Bᵀ, cI]] ⪰ 0 makes Ã_ff ⪰ A_ff.
+  {
+    BlockMatrix& A0 = levels_[0].A;
+    for_rows(A.block_rows(), [&](Index i) {
+      for (int k = A0.row_start()[at(i)]; k < A0.row_start()[at(i) + 1]; ++k) A0.block(k).setZero();
+      double dropped = 0.0;
+      for (int k = A.row_start()[at(i)]; k < A.row_start()[at(i) + 1]; ++k) {
+        const int k0 = fine_map_[at(k)];
+        if (k0 >= 0) {
+          A0.block(k0) = A.block(k);
+        } else if (!fixed[at(A.cols()[at(k)])]) {
+          dropped += A.block(k).norm();
+        }
+      }
+      A0.block(A0.diagonal(static_cast<int>(i))).diagonal().array() += dropped;
+    });
+  }
 
   // Near-null space of level 0: translations, and rotations about the centroid.
   {

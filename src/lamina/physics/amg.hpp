@@ -12,9 +12,12 @@
 /// coarsest operator densely. With rotations a coarse node carries six unknowns, stored as two
 /// consecutive 3×3 block rows.
 ///
-/// Fixed nodes get zero rows of P, so each coarse operator is the Galerkin product of A_ff,
-/// the matrix PCG actually solves; coarse unknowns left with a zero column (an aggregate of
-/// fixed nodes, or a rotation an aggregate too small to carry) get a decoupled unit diagonal.
+/// The fine level is A restricted to the aggregation graph (Ã, dropped blocks lumped onto the
+/// diagonal so Ã ⪰ A): the V-cycle approximates Ã⁻¹ at half the cost of sweeping A's hinge
+/// stencil. Fixed nodes get zero rows of P, so each coarse operator is the Galerkin product
+/// of the free block Ã_ff, the part PCG actually solves; coarse unknowns left with a zero column
+/// (an aggregate of fixed nodes, or a rotation an aggregate too small to carry) get a decoupled
+/// unit diagonal.
 ///
 /// Every loop writes whole rows and every sum runs in a fixed order, so the result is the same
 /// bits for any thread count. apply() allocates nothing.
@@ -60,8 +63,8 @@ class Amg final : public Preconditioner {
 
   /// Numeric setup from A's current values (same pattern as in setup_structure), the fixed
   /// mask (|N| entries) and the node positions that span the rotations (|N|×3; unused, and may
-  /// be empty, without options().rotations). A is referenced, not copied: it must outlive the
-  /// following apply() calls and keep its values.
+  /// be empty, without options().rotations). The V-cycle runs on a copy of A reduced to the
+  /// aggregation graph's pattern (dropped blocks lumped onto the diagonal), not on A itself.
   void setup_numeric(const BlockMatrix& A, const std::vector<char>& fixed,
                      const Points3& positions);
 
@@ -78,7 +81,7 @@ class Amg final : public Preconditioner {
   struct Level {
     int n = 0;          ///< block rows
     int per_super = 1;  ///< consecutive block rows per graph node (1 on level 0, else 1 or 2)
-    BlockMatrix A;      ///< the level operator (unused on level 0, which is the caller's matrix)
+    BlockMatrix A;      ///< the level operator (on level 0, A filtered to the graph's pattern)
     std::vector<char> fixed;               ///< |n|; all zero below level 0
     std::vector<Vec3> dead;                ///< |n| 1 on unknowns whose column of P is zero
     std::vector<Mat3> dinv;                ///< inverted diagonal blocks, zero on fixed rows
@@ -106,7 +109,7 @@ class Amg final : public Preconditioner {
 
   AmgOptions options_;
   std::vector<Level> levels_;
-  const BlockMatrix* fine_ = nullptr;
+  std::vector<int> fine_map_;  ///< block of the caller's A → block of level 0, or −1 if dropped
   Eigen::MatrixXd coarse_dense_;
   Eigen::LLT<Eigen::MatrixXd> coarse_llt_;
   bool coarse_ok_ = false;  ///< false if the coarsest factorisation failed (block-Jacobi then)

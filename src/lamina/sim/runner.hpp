@@ -17,6 +17,7 @@ struct RunRequest {
   std::optional<int> frames;                 ///< overrides time.frames
   std::optional<std::uint64_t> seed;         ///< overrides the scene's seed
   std::vector<std::string> overrides;        ///< --set PATH=VALUE
+  std::optional<int> checkpoint_every;       ///< overrides output.checkpoint_every
   int threads = 0;                           ///< 0 ⇒ all cores
   bool force = false;
   ProgressMode progress = ProgressMode::Auto;
@@ -33,7 +34,22 @@ struct RunOutcome {
 
 /// Loads, validates and runs the scene, writing every output file. Bad input throws
 /// Error (usage 2, scene 65, missing file 66, I/O 74) before anything is written; a failure
-/// during the run is written to summary.json and returned with exit code 1.
+/// during the run is written to summary.json and returned with exit code 1. Checkpoints go
+/// to OUT/checkpoints every output.checkpoint_every frames and when interrupted.
 RunOutcome run_scene(const RunRequest& request);
+
+struct ResumeRequest {
+  std::filesystem::path out;
+  std::optional<int> frames;  ///< new frame count (default: the run's)
+  int threads = 0;
+  ProgressMode progress = ProgressMode::Auto;
+  std::vector<std::string> argv;
+  const std::atomic<bool>* interrupt = nullptr;
+};
+
+/// `lamina resume OUT`: continues from the newest valid checkpoint (torn or corrupt ones are
+/// skipped), drops stats and files of later frames, and runs to the frame count. Refuses a
+/// run whose scene.resolved.json no longer matches the run's scene hash.
+RunOutcome resume_run(const ResumeRequest& request);
 
 }  // namespace lamina

@@ -6,9 +6,12 @@
 #include <limits>
 
 #include "lamina/core/error.hpp"
+#include "lamina/core/hash.hpp"
 #include "lamina/core/parallel.hpp"
+#include "lamina/core/version.hpp"
 #include "lamina/geometry/obj_reader.hpp"
 #include "lamina/mesh/mesh_edges.hpp"
+#include "lamina/scene/scene_io.hpp"
 #include "lamina/sim/keyframes.hpp"
 
 namespace lamina {
@@ -44,42 +47,51 @@ Domain sheet_domain(const Scene& scene) {
   return d;
 }
 
-SizingField initial_sizing(const Scene& scene) {
+SizingSpec initial_sizing(const Scene& scene) {
   const MeshOptions m = scene.mesh;
-  if (!m.adaptive) return [h = m.min_edge](const Vec2&) { return h; };
-  std::vector<Vec2> tips;
-  for (const auto& n : scene.sheet.notches) {
-    tips.push_back(n[0]);
-    tips.push_back(n[1]);
-  }
-  if (tips.empty()) return [h = m.max_edge](const Vec2&) { return h; };
-  return [m, tips](const Vec2& p) {
-    double d = std::numeric_limits<double>::infinity();
-    for (const Vec2& t : tips) d = std::min(d, (p - t).norm());
-    return std::min(m.max_edge, m.min_edge + m.gradation * d);
-  };
+  SizingSpec h;
+  h.h_max = m.adaptive ? m.max_edge : m.min_edge;
+  h.h_min = m.min_edge;
+  h.gradation = m.gradation;
+  if (m.adaptive)
+    for (const auto& n : scene.sheet.notches) h.seeds.insert(h.seeds.end(), {n[0], n[1]});
+  return h;
 }
 
-Simulation::Simulation(Scene scene)
+std::string scene_fingerprint(const Scene& scene) {
+  nlohmann::json j = scene_to_json(scene);
+  if (j.contains("time")) j["time"].erase("frames");
+  return hex64(fnv1a64(j.dump()));
+}
+
+Simulation::Simulation(Scene scene) : Simulation(std::move(scene), nullptr) {}
+
+Simulation::Simulation(Scene scene, const CheckpointData& checkpoint)
+    : Simulation(std::move(scene), &checkpoint) {}
+
+Simulation::Simulation(Scene scene, const CheckpointData* from)
     : scene_(std::move(scene)),
-      triangulation_(sheet_domain(scene_), static_cast<int>(scene_.sheet.layers.size())) {
-  // Mesh the sheet in material space.
-  RefineOptions ro;
-  ro.max_edge = scene_.mesh.adaptive ? scene_.mesh.max_edge : scene_.mesh.min_edge;
-  const double sin_min = std::sin(scene_.mesh.min_angle_deg * M_PI / 180.0);
-  ro.shape_bound_b = sin_min * sin_min;
-  triangulation_.refine(ro, initial_sizing(scene_));
+      triangulation_(sheet_domain(scene_), static_cast<int>(scene_.sheet.layers.size())),
+      rng_(scene_.seed) {
+  // Mesh the sheet in material space, or replay the checkpoint's topology changes.
+  if (from) {
+    for (const TopologyOp& op : from->topology) apply(op);
+  } else {
+    TopologyOp op;
+    op.kind = TopologyOp::Kind::Refine;
+    op.max_edge = scene_.mesh.adaptive ? scene_.mesh.max_edge : scene_.mesh.min_edge;
+    const double sin_min = std::sin(scene_.mesh.min_angle_deg * M_PI / 180.0);
+    op.shape_bound_b = sin_min * sin_min;
+    op.sizing = initial_sizing(scene_);
+    apply(op);
+  }
   rebuild_topology();
 
   // Place every layer: layer L sits L·Δ below the top one along the sheet normal.
   const int N = model_.num_nodes();
   state_.x.resize(N, 3);
   state_.v = Points3::Zero(N, 3);
-  for (int n = 0; n < N; ++n) {
-    const Vec2 uv = mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(n)]);
-    const double offset = -scene_.sheet.layer_gap * model_.node_layer[static_cast<std::size_t>(n)];
-    state_.x.row(n) = place(scene_.sheet.placement, uv, offset).transpose();
-  }
+  for (int n = 0; n < N; ++n) state_.x.row(n) = rest_position(n).transpose();
   resolve_handles();
 
   // Obstacles: shapes in their t = 0 frame, then posed at t = 0.
@@ -105,6 +117,71 @@ Simulation::Simulation(Scene scene)
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
     if (!scene_.obstacles[k].dynamic) obstacles_[k].pose = obstacle_pose(k, 0.0);
   }
+  if (from) restore(*from);
+}
+
+void Simulation::apply(const TopologyOp& op) {
+  if (op.kind == TopologyOp::Kind::Refine) {
+    RefineOptions ro;
+    ro.max_edge = op.max_edge;
+    ro.shape_bound_b = op.shape_bound_b;
+    triangulation_.refine(ro, [&h = op.sizing](const Vec2& p) { return h(p); });
+  } else {
+    triangulation_.insert_cut(op.a, op.b, op.mask, op.snap);
+  }
+  topology_log_.push_back(op);
+}
+
+Vec3 Simulation::rest_position(int node) const {
+  const Vec2 uv = mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(node)]);
+  const double offset = -scene_.sheet.layer_gap * model_.node_layer[static_cast<std::size_t>(node)];
+  return place(scene_.sheet.placement, uv, offset);
+}
+
+void Simulation::restore(const CheckpointData& c) {
+  auto mismatch = [](const std::string& what) {
+    throw Error(ErrorKind::Io, "checkpoint", "does not fit this scene: " + what);
+  };
+  if (mesh_.X != c.mesh.X || mesh_.F != c.mesh.F || mesh_.vertex_id != c.mesh.vertex_id ||
+      mesh_.edges.size() != c.mesh.edges.size())
+    mismatch("replaying its topology changes gave a different material mesh");
+  for (std::size_t k = 0; k < mesh_.edges.size(); ++k) {
+    const ConstrainedEdge &a = mesh_.edges[k], &b = c.mesh.edges[k];
+    if (a.va != b.va || a.vb != b.vb || a.layer_mask != b.layer_mask || a.kind != b.kind)
+      mismatch("constrained edge " + std::to_string(k) + " differs");
+  }
+  if (c.x.rows() != state_.x.rows() || c.v.rows() != state_.v.rows()) mismatch("node count");
+  if (c.springs_alive.size() != model_.springs.size()) mismatch("spring count");
+  if (c.obstacles.size() != obstacles_.size()) mismatch("obstacle count");
+  state_.x = c.x;
+  state_.v = c.v;
+  for (std::size_t k = 0; k < model_.springs.size(); ++k) model_.springs[k].alive = c.springs_alive[k] != 0;
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    obstacles_[k].pose.rotation = c.obstacles[k].rotation;
+    obstacles_[k].pose.translation = c.obstacles[k].translation;
+    obstacles_[k].velocity = c.obstacles[k].velocity;
+  }
+  rng_.set_state(c.rng);
+  frame_ = c.frame;
+  time_ = c.time;
+  substep_count_ = static_cast<int>(c.substeps_done);
+}
+
+CheckpointData Simulation::checkpoint(const std::string& scene_hash) const {
+  CheckpointData c;
+  c.lamina_version = version();
+  c.scene_hash = scene_hash;
+  c.frame = frame_;
+  c.time = time_;
+  c.substeps_done = substep_count_;
+  c.rng = rng_.state();
+  c.topology = topology_log_;
+  c.mesh = mesh_;
+  c.x = state_.x;
+  c.v = state_.v;
+  for (const Spring& s : model_.springs) c.springs_alive.push_back(s.alive ? 1 : 0);
+  for (const ObstacleState& o : obstacles_) c.obstacles.push_back({o.pose.rotation, o.pose.translation, o.velocity});
+  return c;
 }
 
 void Simulation::rebuild_topology() {
@@ -137,7 +214,8 @@ void Simulation::resolve_handles() {
       pinned_[static_cast<std::size_t>(n)] = 1;
     }
     hs.rest.resize(static_cast<Eigen::Index>(hs.nodes.size()), 3);
-    for (std::size_t i = 0; i < hs.nodes.size(); ++i) hs.rest.row(static_cast<Eigen::Index>(i)) = state_.x.row(hs.nodes[i]);
+    for (std::size_t i = 0; i < hs.nodes.size(); ++i)
+      hs.rest.row(static_cast<Eigen::Index>(i)) = rest_position(hs.nodes[i]).transpose();
     // The default pivot: the region's centre on the top layer at t = 0.
     const Vec2 c = spec.region.kind == Region::Kind::Box ? Vec2(0.5 * (spec.region.box[0] + spec.region.box[1]))
                                                          : spec.region.center;

@@ -7,6 +7,8 @@
 
 #include "lamina/geometry/triangle_soup.hpp"
 #include "lamina/geometry/triangulation.hpp"
+#include "lamina/io/checkpoint.hpp"
+#include "lamina/core/rng.hpp"
 #include "lamina/io/ply.hpp"
 #include "lamina/mesh/layer_topology.hpp"
 #include "lamina/mesh/material_mesh.hpp"
@@ -39,6 +41,14 @@ class Simulation {
   /// Error(InvalidScene/MissingInput) for inputs that cannot be built (e.g. an OBJ file).
   explicit Simulation(Scene scene);
 
+  /// Continues a run from a checkpoint of the same scene: the triangulation is rebuilt by
+  /// replaying its topology changes and checked against the saved mesh, and every state
+  /// array is restored bit for bit. Throws Error(Io) if the checkpoint does not fit.
+  Simulation(Scene scene, const CheckpointData& checkpoint);
+
+  /// The complete state at the end of the current frame.
+  CheckpointData checkpoint(const std::string& scene_hash) const;
+
   /// Simulates one frame: `substeps` dynamic steps (implicit membrane + springs + bending,
   /// strain limiting, obstacle contact, spring breaking). Throws Error(Simulation) naming the
   /// frame, stage and worst node when the state stops being finite or the solver breaks down.
@@ -60,7 +70,12 @@ class Simulation {
   LayerFrame layer_frame(int layer) const;
 
  private:
+  Simulation(Scene scene, const CheckpointData* from);
+  void apply(const TopologyOp& op);
   void rebuild_topology();
+  void restore(const CheckpointData& c);
+  /// Node n's world position at t = 0 (its layer offset along the sheet normal included).
+  Vec3 rest_position(int node) const;
   void resolve_handles();
   void substep(double t0, double dt, FrameStats& stats);
   RigidPose obstacle_pose(std::size_t k, double t) const;
@@ -68,6 +83,8 @@ class Simulation {
 
   Scene scene_;
   Triangulation triangulation_;
+  std::vector<TopologyOp> topology_log_;  ///< every change, in order, for checkpoints
+  Rng rng_;                                ///< lamina's own random stream (seeded by the scene)
   MaterialMesh mesh_;
   std::vector<LayerTopology> layers_;
   SheetModel model_;
@@ -85,11 +102,15 @@ class Simulation {
   int substep_count_ = 0;
 };
 
-/// Sizing field for the first mesh: h_min at notch tips growing by `gradation` per metre of
+/// Sizing field for the first mesh: h_min at notch ends growing by `gradation` per metre of
 /// distance up to max_edge (adaptive), or min_edge everywhere (not adaptive).
-SizingField initial_sizing(const Scene& scene);
+SizingSpec initial_sizing(const Scene& scene);
 
 /// The Domain of the scene's sheet.
 Domain sheet_domain(const Scene& scene);
+
+/// Fingerprint of a resolved scene for checkpoints and manifests: its JSON without
+/// time.frames (so a run can be resumed to more frames), hashed.
+std::string scene_fingerprint(const Scene& scene);
 
 }  // namespace lamina
