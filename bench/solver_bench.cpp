@@ -1,7 +1,8 @@
 // Time of one implicit substep (assembly + preconditioner setup + PCG) on a 1 m × 1 m paper
 // sheet hanging from its two top corners, for block-Jacobi and multigrid preconditioning at
-// 1 and 2 threads. Prints ms per substep and PCG iterations; never fails on time.
+// 1 and 2 threads. Prints ms per substep, PCG iterations and peak memory; never fails on time.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 #include <tbb/global_control.h>
 
 #include <map>
@@ -78,6 +79,10 @@ void BM_Substep(benchmark::State& st) {
   st.counters["pcg_iters"] = iterations / steps;
   st.counters["solve_ms"] = 1e3 * solve / steps;
   st.counters["unconverged"] = unconverged;
+  // Peak resident memory of the whole process so far (ru_maxrss is in KiB on Linux).
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  st.counters["peak_rss_MiB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
   st.SetLabel(kind == PreconditionerKind::BlockJacobi ? "block-jacobi"
               : amg.rotations                         ? "amg+rotations"
                                                       : "amg");
