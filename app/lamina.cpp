@@ -33,9 +33,11 @@ lamina::ProgressMode progress_mode(const std::string& name) {
   return lamina::ProgressMode::Auto;
 }
 
-int report(const lamina::RunOutcome& r) {
-  if (r.exit_code != 0) std::fprintf(stderr, "lamina: %s\n", r.reason.c_str());
-  else std::fprintf(stderr, "lamina: %d frames in %s\n", r.frames_done, r.out.string().c_str());
+int report(const lamina::RunOutcome& r, bool quiet) {
+  if (r.exit_code != 0)
+    std::fprintf(stderr, "lamina: %s\n", r.reason.c_str());
+  else if (!quiet)
+    std::fprintf(stderr, "lamina: %d frames in %s\n", r.frames_done, r.out.string().c_str());
   return r.exit_code;
 }
 
@@ -48,14 +50,15 @@ int info(const std::filesystem::path& out) {
   std::printf("lamina   %s (%s)\n", manifest.value("lamina_version", "?").c_str(),
               manifest.value("git_hash", "?").c_str());
   std::printf("frames   %zu written of %d planned, %d layer(s), %d thread(s)\n",
-              manifest["frames"].size(), manifest.value("frames_planned", 0), manifest.value("layers", 0),
-              manifest.value("threads", 0));
+              manifest["frames"].size(), manifest.value("frames_planned", 0),
+              manifest.value("layers", 0), manifest.value("threads", 0));
   const auto summary_path = out / "summary.json";
   if (std::filesystem::exists(summary_path)) {
     const auto s = nlohmann::json::parse(lamina::read_file(summary_path));
-    std::printf("status   %s%s%s\n", s.value("status", "?").c_str(), s.value("reason", "").empty() ? "" : ": ",
-                s.value("reason", "").c_str());
-    std::printf("mesh     %d triangles, %d vertices\n", s.value("triangles", 0), s.value("vertices", 0));
+    std::printf("status   %s%s%s\n", s.value("status", "?").c_str(),
+                s.value("reason", "").empty() ? "" : ": ", s.value("reason", "").c_str());
+    std::printf("mesh     %d triangles, %d vertices\n", s.value("triangles", 0),
+                s.value("vertices", 0));
     std::printf("wall     %.2f s\n", s.value("wall_s", 0.0));
   } else {
     std::printf("status   running or killed (no summary.json)\n");
@@ -69,6 +72,10 @@ int main(int argc, char** argv) {
   CLI::App app{"lamina — simulates how thin plates (paper, foil, leather, layered board) tear"};
   app.set_version_flag("--version", lamina::version() + " (" + lamina::git_hash() + ")");
   app.require_subcommand(1);
+  app.fallthrough();  // -v and -q work after the subcommand too
+  bool verbose = false, quiet = false;
+  app.add_flag("-v,--verbose", verbose, "also print the run's log (info level) on stderr");
+  app.add_flag("-q,--quiet", quiet, "print only errors: no progress, no warnings");
 
   lamina::RunRequest req;
   std::string scene_path, out, progress = "auto";
@@ -77,15 +84,18 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "simulate a scene into an output folder");
   run->add_option("scene", scene_path, "scene file (JSON)")->required();
   run->add_option("-o,--out", out, "output folder (default out/<scene name>)");
-  run->add_option("--frames", frames, "number of frames (overrides time.frames)")->check(CLI::PositiveNumber);
-  run->add_option("--threads", req.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--frames", frames, "number of frames (overrides time.frames)")
+      ->check(CLI::PositiveNumber);
+  run->add_option("--threads", req.threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   run->add_option("--seed", seed, "random seed (overrides the scene's)");
   run->add_option("--set", req.overrides, "override a scene field: PATH=VALUE (repeatable)");
   run->add_option("--progress", progress, "progress on stderr")
       ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}));
   run->add_flag("--force", req.force, "replace an existing output folder");
   int checkpoint_every = -1;
-  run->add_option("--checkpoint-every", checkpoint_every, "write a checkpoint every K frames (overrides output.checkpoint_every)")
+  run->add_option("--checkpoint-every", checkpoint_every,
+                  "write a checkpoint every K frames (overrides output.checkpoint_every)")
       ->check(CLI::PositiveNumber);
 
   auto* resume = app.add_subcommand("resume", "continue a run from its newest valid checkpoint");
@@ -93,30 +103,38 @@ int main(int argc, char** argv) {
   std::string resume_path, resume_progress = "auto";
   int resume_frames = 0;
   resume->add_option("out", resume_path, "run folder")->required();
-  resume->add_option("--frames", resume_frames, "run to this many frames (default: the run's)")->check(CLI::PositiveNumber);
-  resume->add_option("--threads", rreq.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  resume->add_option("--frames", resume_frames, "run to this many frames (default: the run's)")
+      ->check(CLI::PositiveNumber);
+  resume->add_option("--threads", rreq.threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   resume->add_option("--progress", resume_progress, "progress on stderr")
       ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}));
 
-  auto* validate = app.add_subcommand("validate", "check a scene and print it with every default filled in");
+  auto* validate =
+      app.add_subcommand("validate", "check a scene and print it with every default filled in");
   std::string validate_path;
   std::vector<std::string> validate_sets;
   validate->add_option("scene", validate_path, "scene file (JSON)")->required();
   validate->add_option("--set", validate_sets, "override a scene field: PATH=VALUE (repeatable)");
 
-  auto* render = app.add_subcommand("render", "render a run folder to PNG frames (and MP4), material views, plots");
+  auto* render = app.add_subcommand(
+      "render", "render a run folder to PNG frames (and MP4), material views, plots");
   std::string render_path, render_mp4, render_frames, render_camera;
   lamina::render::RenderOptions ropt;
   render->add_option("out", render_path, "run folder")->required();
   render->add_option("--mp4", render_mp4, "also encode the frames to this MP4 file (needs ffmpeg)");
   render->add_option("--width", ropt.width, "image width in pixels")->check(CLI::Range(16, 8192));
-  render->add_option("--height", ropt.height, "image height in pixels")->check(CLI::Range(16, 8192));
+  render->add_option("--height", ropt.height, "image height in pixels")
+      ->check(CLI::Range(16, 8192));
   render->add_option("--frames", render_frames, "frame range A:B (inclusive; A: and :B work too)");
   render->add_option("--camera", render_camera, "camera eye:target[:fov], e.g. 0,-2,1:0,0,0:40");
-  render->add_flag("--material", ropt.material, "the material-space triangulation per frame (PNG and SVG)");
-  render->add_flag("--plot", ropt.plot, "plots of stats.jsonl (timings, triangles, energies, handle forces)");
+  render->add_flag("--material", ropt.material,
+                   "the material-space triangulation per frame (PNG and SVG)");
+  render->add_flag("--plot", ropt.plot,
+                   "plots of stats.jsonl (timings, triangles, energies, handle forces)");
   render->add_flag("--wireframe", ropt.wireframe, "draw mesh edges over the shaded sheet");
-  render->add_option("--threads", ropt.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  render->add_option("--threads", ropt.threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
 
   auto* info_cmd = app.add_subcommand("info", "summarise a run folder");
   std::string info_path;
@@ -133,8 +151,12 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : static_cast<int>(lamina::ErrorKind::Usage);
   }
 
+  const lamina::Verbosity verbosity = quiet     ? lamina::Verbosity::Quiet
+                                      : verbose ? lamina::Verbosity::Verbose
+                                                : lamina::Verbosity::Normal;
   try {
     if (*run) {
+      req.verbosity = verbosity;
       req.scene_path = scene_path;
       if (!out.empty()) req.out = out;
       if (frames > 0) req.frames = frames;
@@ -145,17 +167,18 @@ int main(int argc, char** argv) {
       req.interrupt = &g_interrupted;
       std::signal(SIGINT, on_signal);
       std::signal(SIGTERM, on_signal);
-      return report(lamina::run_scene(req));
+      return report(lamina::run_scene(req), quiet);
     }
     if (*resume) {
       rreq.out = resume_path;
+      rreq.verbosity = verbosity;
       if (resume_frames > 0) rreq.frames = resume_frames;
       rreq.progress = progress_mode(resume_progress);
       rreq.argv.assign(argv, argv + argc);
       rreq.interrupt = &g_interrupted;
       std::signal(SIGINT, on_signal);
       std::signal(SIGTERM, on_signal);
-      return report(lamina::resume_run(rreq));
+      return report(lamina::resume_run(rreq), quiet);
     }
     if (*validate) {
       const lamina::Scene s = lamina::load_scene(validate_path, validate_sets);
@@ -167,13 +190,16 @@ int main(int argc, char** argv) {
       if (!render_frames.empty()) ropt.frames = lamina::render::parse_frame_range(render_frames);
       if (!render_camera.empty()) ropt.camera = lamina::render::parse_camera(render_camera);
       const auto summary = lamina::render::render_run(render_path, ropt, std::cerr);
-      for (const auto& w : summary.warnings) std::fprintf(stderr, "lamina: warning: %s\n", w.c_str());
+      for (const auto& w : summary.warnings)
+        std::fprintf(stderr, "lamina: warning: %s\n", w.c_str());
       return 0;
     }
     if (*info_cmd) return info(info_path);
     if (*schema) {
-      if (markdown) std::cout << lamina::scene_reference_markdown();
-      else std::cout << lamina::scene_schema().dump(2) << "\n";
+      if (markdown)
+        std::cout << lamina::scene_reference_markdown();
+      else
+        std::cout << lamina::scene_schema().dump(2) << "\n";
       return 0;
     }
   } catch (const lamina::Error& e) {

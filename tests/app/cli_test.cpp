@@ -12,7 +12,9 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string bin() { return test::lamina_binary(); }
-std::string scene(const std::string& name) { return (test::source_dir() / "scenes" / name).string(); }
+std::string scene(const std::string& name) {
+  return (test::source_dir() / "scenes" / name).string();
+}
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -24,8 +26,9 @@ TEST(Cli, RunWritesAFolderThatFollowsTheOutputContract) {
   const auto r = test::run_command(bin() + " run " + scene("default.json") + " -o " + out.string() +
                                    " --frames 3 --progress none --set mesh.max_edge=0.05");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto check = test::run_command("python3 " + test::check_output_tool() + " " + out.string() +
-                                       " --require cuts new_cuts fragments springs_alive min_angle_deg");
+  const auto check =
+      test::run_command("python3 " + test::check_output_tool() + " " + out.string() +
+                        " --require cuts new_cuts fragments springs_alive min_angle_deg");
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
   EXPECT_NE(check.out.find("3 frames"), std::string::npos) << check.out;
   // The manifest lists every frame's files and the resolved scene records the override.
@@ -58,8 +61,8 @@ TEST(Cli, ExistingOutputIsRefusedAndLeftUntouched) {
   EXPECT_EQ(test::run_command(base + " --force").exit_code, 0);
   const fs::path other = test::fresh_dir("cli_refuse_other");
   std::ofstream(other / "precious.txt") << "keep me";
-  const auto wipe = test::run_command(bin() + " run " + scene("default.json") + " -o " + other.string() +
-                                      " --frames 1 --progress none --force");
+  const auto wipe = test::run_command(bin() + " run " + scene("default.json") + " -o " +
+                                      other.string() + " --frames 1 --progress none --force");
   EXPECT_EQ(wipe.exit_code, 2);
   EXPECT_EQ(slurp(other / "precious.txt"), "keep me");
 }
@@ -67,7 +70,8 @@ TEST(Cli, ExistingOutputIsRefusedAndLeftUntouched) {
 TEST(Cli, ExitCodesForBadInput) {
   const fs::path dir = test::fresh_dir("cli_bad");
   std::ofstream(dir / "syntax.json") << "{ \"version\": 1, \n  \"name\": }";
-  std::ofstream(dir / "type.json") << R"({ "version": 1, "materials": { "p": { "density": "heavy" } }, "sheet": { "size": [1, 1] } })";
+  std::ofstream(dir / "type.json")
+      << R"({ "version": 1, "materials": { "p": { "density": "heavy" } }, "sheet": { "size": [1, 1] } })";
   struct Case {
     std::string args;
     int code;
@@ -75,12 +79,15 @@ TEST(Cli, ExitCodesForBadInput) {
   };
   const std::vector<Case> cases = {
       {"run " + (dir / "missing.json").string(), 66, "missing.json"},
-      {"run " + (dir / "syntax.json").string() + " -o " + (dir / "o1").string(), 65, "syntax.json:2:"},
-      {"run " + (dir / "type.json").string() + " -o " + (dir / "o2").string(), 65, "/materials/p/density"},
+      {"run " + (dir / "syntax.json").string() + " -o " + (dir / "o1").string(), 65,
+       "syntax.json:2:"},
+      {"run " + (dir / "type.json").string() + " -o " + (dir / "o2").string(), 65,
+       "/materials/p/density"},
       {"validate " + (dir / "type.json").string(), 65, "/materials/p/density"},
       {"run " + scene("default.json") + " --frames -3", 2, "frames"},
       {"frobnicate", 2, ""},
-      {"run " + scene("default.json") + " -o " + (dir / "o3").string() + " --set mesh.nonsense=1", 2, "mesh.nonsense"},
+      {"run " + scene("default.json") + " -o " + (dir / "o3").string() + " --set mesh.nonsense=1",
+       2, "mesh.nonsense"},
   };
   for (const Case& c : cases) {
     const auto r = test::run_command(bin() + " " + c.args);
@@ -106,21 +113,49 @@ TEST(Cli, ValidatePrintsTheResolvedSceneAndSchemaListsSections) {
 }
 
 TEST(Cli, SameSceneGivesSameBytesWithOneAndTwoThreads) {
+  // The richest scene there is: two layers joined by springs, a notch, a handle on one
+  // layer only, a dynamic ball, a moving box, every output format.
   const fs::path dir = test::fresh_dir("cli_determinism");
-  const std::string base = bin() + " run " + scene("default.json") + " --frames 4 --progress none --set mesh.max_edge=0.05";
+  const std::string base = bin() + " run " +
+                           (test::source_dir() / "tests" / "scenes" / "rich.json").string() +
+                           " --progress none";
   ASSERT_EQ(test::run_command(base + " --threads 1 -o " + (dir / "a").string()).exit_code, 0);
   ASSERT_EQ(test::run_command(base + " --threads 2 -o " + (dir / "b").string()).exit_code, 0);
   ASSERT_EQ(test::run_command(base + " --threads 2 -o " + (dir / "c").string()).exit_code, 0);
   int compared = 0;
-  for (const auto& e : fs::directory_iterator(dir / "a" / "frames")) {
-    const std::string name = e.path().filename().string();
-    const std::string a = slurp(e.path());
-    EXPECT_EQ(a, slurp(dir / "b" / "frames" / name)) << name;
-    EXPECT_EQ(a, slurp(dir / "c" / "frames" / name)) << name;
-    ++compared;
+  for (const char* sub : {"frames", "obj", "vtu", "checkpoints", "material"}) {
+    for (const auto& e : fs::directory_iterator(dir / "a" / sub)) {
+      const fs::path rel = fs::path(sub) / e.path().filename();
+      const std::string a = slurp(e.path());
+      EXPECT_EQ(a, slurp(dir / "b" / rel)) << rel;
+      EXPECT_EQ(a, slurp(dir / "c" / rel)) << rel;
+      ++compared;
+    }
   }
-  EXPECT_EQ(compared, 5);
+  // 13 frames × 2 layers of PLY, OBJ and VTU, 2 MTL files, 3 checkpoints, 1 material mesh.
+  EXPECT_EQ(compared, 13 * 2 * 3 + 2 + 3 + 1);
+  EXPECT_EQ(slurp(dir / "a" / "lamina.pvd"), slurp(dir / "b" / "lamina.pvd"));
   EXPECT_EQ(slurp(dir / "a" / "scene.resolved.json"), slurp(dir / "b" / "scene.resolved.json"));
+  // The run really exercised its parts: the ball hit the sheet and springs held the layers.
+  const auto summary = nlohmann::json::parse(slurp(dir / "a" / "summary.json"));
+  EXPECT_GT(summary["springs_alive"].get<int>(), 0);
+  std::ifstream stats(dir / "a" / "stats.jsonl");
+  std::string line;
+  int contacts = 0;
+  while (std::getline(stats, line)) contacts += nlohmann::json::parse(line)["contacts"].get<int>();
+  EXPECT_GT(contacts, 0);
+}
+
+TEST(Cli, QuietAndVerbose) {
+  const fs::path dir = test::fresh_dir("cli_verbosity");
+  const std::string base =
+      bin() + " run " + scene("default.json") + " --frames 1 --set mesh.max_edge=0.06";
+  const auto q = test::run_command(base + " -q -o " + (dir / "q").string());
+  EXPECT_EQ(q.exit_code, 0);
+  EXPECT_EQ(q.err, "");
+  const auto v = test::run_command(base + " -v --progress none -o " + (dir / "v").string());
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_NE(v.err.find("triangles"), std::string::npos) << v.err;
 }
 
 }  // namespace

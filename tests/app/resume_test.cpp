@@ -17,17 +17,21 @@ std::string slurp(const fs::path& p) {
 }
 
 const std::string kScene = (test::source_dir() / "scenes" / "default.json").string();
-const std::string kArgs = " --frames 40 --progress none --checkpoint-every 5 --set mesh.max_edge=0.05";
+const std::string kArgs =
+    " --frames 40 --progress none --checkpoint-every 5 --set mesh.max_edge=0.05";
 
-std::string run_cmd(const fs::path& out) { return test::lamina_binary() + " run " + kScene + " -o " + out.string() + kArgs; }
+std::string run_cmd(const fs::path& out) {
+  return test::lamina_binary() + " run " + kScene + " -o " + out.string() + kArgs;
+}
 
 /// Starts a run in the background and sends `signal` once checkpoint `frame` exists.
 test::CommandResult run_and_signal(const fs::path& out, int frame, const char* signal) {
   char ckpt[16];
   std::snprintf(ckpt, sizeof ckpt, "%05d.ckpt", frame);
-  const std::string script = "( " + run_cmd(out) + " & pid=$!; while [ ! -f " + (out / "checkpoints" / ckpt).string() +
-                             " ] && kill -0 $pid 2>/dev/null; do sleep 0.01; done; kill -" + signal +
-                             " $pid; wait $pid; echo exit=$? )";
+  const std::string script = "( " + run_cmd(out) + " & pid=$!; while [ ! -f " +
+                             (out / "checkpoints" / ckpt).string() +
+                             " ] && kill -0 $pid 2>/dev/null; do sleep 0.01; done; kill -" +
+                             signal + " $pid; wait $pid; echo exit=$? )";
   return test::run_command("bash -c '" + script + "'");
 }
 
@@ -48,22 +52,26 @@ std::vector<int> stats_frames(const fs::path& out) {
   return frames;
 }
 
+// ctest runs each test in its own process, possibly at the same time as the others, so each
+// test makes its own uninterrupted reference run.
 class Resume : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    reference_ = test::fresh_dir("resume_reference") / "out";
+  void SetUp() override {
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    reference_ = test::fresh_dir("resume_reference_" + name) / "out";
     ASSERT_EQ(test::run_command(run_cmd(reference_)).exit_code, 0);
   }
-  static fs::path reference_;
+  fs::path reference_;
 };
-fs::path Resume::reference_;
 
 TEST_F(Resume, KilledRunResumesBitIdentical) {
   const fs::path out = test::fresh_dir("resume_kill") / "out";
   run_and_signal(out, 15, "9");
   ASSERT_TRUE(fs::exists(out / "checkpoints" / "00015.ckpt"));
-  ASSERT_FALSE(fs::exists(out / "frames" / "layer0_00040.ply")) << "the run finished before it was killed";
-  const auto r = test::run_command(test::lamina_binary() + " resume " + out.string() + " --progress none");
+  ASSERT_FALSE(fs::exists(out / "frames" / "layer0_00040.ply"))
+      << "the run finished before it was killed";
+  const auto r =
+      test::run_command(test::lamina_binary() + " resume " + out.string() + " --progress none");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   expect_same_frames(reference_, out);
   std::vector<int> expected(40);
@@ -84,9 +92,11 @@ TEST_F(Resume, CorruptNewestCheckpointIsSkipped) {
   bytes[bytes.size() / 2] ^= 0x5a;
   std::ofstream(ckpts.back(), std::ios::binary) << bytes;
   std::ofstream(out / "checkpoints" / "00025.ckpt.tmp") << "torn";
-  const auto r = test::run_command(test::lamina_binary() + " resume " + out.string() + " --progress none");
+  const auto r =
+      test::run_command(test::lamina_binary() + " resume " + out.string() + " --progress none");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(slurp(out / "log.txt").find("skipped checkpoint " + ckpts.back().filename().string()), std::string::npos);
+  EXPECT_NE(slurp(out / "log.txt").find("skipped checkpoint " + ckpts.back().filename().string()),
+            std::string::npos);
   expect_same_frames(reference_, out);
 }
 
@@ -99,15 +109,20 @@ TEST_F(Resume, InterruptFinishesTheFrameAndCheckpoints) {
   const int done = summary["frames_done"].get<int>();
   char ckpt[16];
   std::snprintf(ckpt, sizeof ckpt, "%05d.ckpt", done);
-  EXPECT_TRUE(fs::exists(out / "checkpoints" / ckpt)) << "no checkpoint of the interrupted frame " << done;
-  ASSERT_EQ(test::run_command(test::lamina_binary() + " resume " + out.string() + " --progress none").exit_code, 0);
+  EXPECT_TRUE(fs::exists(out / "checkpoints" / ckpt))
+      << "no checkpoint of the interrupted frame " << done;
+  ASSERT_EQ(
+      test::run_command(test::lamina_binary() + " resume " + out.string() + " --progress none")
+          .exit_code,
+      0);
   expect_same_frames(reference_, out);
 }
 
 TEST_F(Resume, ResumingToMoreFramesAndRefusingAChangedScene) {
   const fs::path out = test::fresh_dir("resume_more") / "out";
   fs::copy(reference_, out, fs::copy_options::recursive);
-  const auto longer = test::run_command(test::lamina_binary() + " resume " + out.string() + " --frames 45 --progress none");
+  const auto longer = test::run_command(test::lamina_binary() + " resume " + out.string() +
+                                        " --frames 45 --progress none");
   ASSERT_EQ(longer.exit_code, 0) << longer.err;
   EXPECT_EQ(stats_frames(out).size(), 45u);
   EXPECT_TRUE(fs::exists(out / "frames" / "layer0_00045.ply"));
@@ -116,7 +131,8 @@ TEST_F(Resume, ResumingToMoreFramesAndRefusingAChangedScene) {
   scene["gravity"] = {0, 0, -1};
   std::ofstream(out / "scene.resolved.json") << scene.dump(2);
   const std::string stats = slurp(out / "stats.jsonl");
-  const auto changed = test::run_command(test::lamina_binary() + " resume " + out.string() + " --frames 50");
+  const auto changed =
+      test::run_command(test::lamina_binary() + " resume " + out.string() + " --frames 50");
   EXPECT_EQ(changed.exit_code, 65);
   EXPECT_NE(changed.err.find("scene changed"), std::string::npos) << changed.err;
   EXPECT_EQ(slurp(out / "stats.jsonl"), stats);
@@ -125,15 +141,17 @@ TEST_F(Resume, ResumingToMoreFramesAndRefusingAChangedScene) {
 TEST(Failure, BlowUpExitsOneWithTheReasonAndKeepsTheCheckpoint) {
   // The paper's explicit bending with a huge step and stiff bending is unstable.
   const fs::path out = test::fresh_dir("blowup") / "out";
-  const auto r = test::run_command(test::lamina_binary() + " run " + kScene + " -o " + out.string() +
-                                   " --progress none --frames 60 --checkpoint-every 1 --set time.fps=2 --set time.substeps=1"
-                                   " --set solver.bending=explicit --set materials.paper.bending_stiffness=1"
-                                   " --set solver.strain_limit=[0.001,1000] --set solver.bend_limit_deg=180");
+  const auto r = test::run_command(
+      test::lamina_binary() + " run " + kScene + " -o " + out.string() +
+      " --progress none --frames 60 --checkpoint-every 1 --set time.fps=2 --set time.substeps=1"
+      " --set solver.bending=explicit --set materials.paper.bending_stiffness=1"
+      " --set solver.strain_limit=[0.001,1000] --set solver.bend_limit_deg=180");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("frame"), std::string::npos) << r.err;
   const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
   EXPECT_EQ(summary["status"], "failed");
-  EXPECT_NE(summary["reason"].get<std::string>().find("stage"), std::string::npos) << summary["reason"];
+  EXPECT_NE(summary["reason"].get<std::string>().find("stage"), std::string::npos)
+      << summary["reason"];
   EXPECT_TRUE(fs::exists(out / "checkpoints" / "00001.ckpt"));
 }
 

@@ -39,14 +39,18 @@ TEST(Bending, ForceIsMinusEnergyGradientAndHessianIsConstant) {
   // Hessian = k_b·(Q⊗I₃) everywhere (energy is quadratic).
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(12, 12);
   for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) H.block<3, 3>(3 * i, 3 * j) = h.stiffness * h.Q(i, j) * Mat3::Identity();
-  EXPECT_LT(test::fd_jacobian_error([&](const Eigen::VectorXd& y) { return Eigen::VectorXd(-force(y)); }, q, H), 1e-6);
+    for (int j = 0; j < 4; ++j)
+      H.block<3, 3>(3 * i, 3 * j) = h.stiffness * h.Q(i, j) * Mat3::Identity();
+  EXPECT_LT(test::fd_jacobian_error(
+                [&](const Eigen::VectorXd& y) { return Eigen::VectorXd(-force(y)); }, q, H),
+            1e-6);
   EXPECT_EQ(test::fd_checks_run() - before, 2);
 }
 
 TEST(Bending, FlatAndAffineStatesCostNothing) {
   const Hinge h = sample_hinge();
-  // Any affine image of the flat rest stencil has zero bending energy (K annihilates linear functions).
+  // Any affine image of the flat rest stencil has zero bending energy (K annihilates linear
+  // functions).
   Points3 x(4, 3);
   const Vec2 X[4] = {Vec2(0, 0), Vec2(0.01, 0), Vec2(0.004, 0.008), Vec2(0.006, -0.007)};
   Eigen::Matrix<double, 3, 2> A;
@@ -56,7 +60,8 @@ TEST(Bending, FlatAndAffineStatesCostNothing) {
   EXPECT_LT(hinge_energy(h, x), 1e-12);
   EXPECT_NEAR(hinge_fold_angle(h, x), 0.0, 1e-9);
   // A sliver stencil stays finite thanks to the clamped cotangents.
-  const Eigen::Matrix4d Q = hinge_matrix(Vec2(0, 0), Vec2(0.01, 0), Vec2(0.005, 1e-9), Vec2(0.005, -0.004));
+  const Eigen::Matrix4d Q =
+      hinge_matrix(Vec2(0, 0), Vec2(0.01, 0), Vec2(0.005, 1e-9), Vec2(0.005, -0.004));
   EXPECT_TRUE(Q.allFinite());
 }
 

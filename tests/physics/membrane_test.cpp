@@ -32,11 +32,12 @@ Eigen::VectorXd force_of(const Eigen::VectorXd& q, const MembraneRest& r) {
 
 // A deformed state: the rest triangle stretched, sheared, lifted and rotated.
 Eigen::Matrix<double, 9, 1> deformed(const Tri& t, double stretch, double lift) {
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Vec3(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.7, Vec3(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
   Eigen::Matrix<double, 9, 1> q;
   for (int i = 0; i < 3; ++i) {
-    const Vec3 p(t.X[i].x() * (1 + stretch) + 0.3 * stretch * t.X[i].y(), t.X[i].y() * (1 - 0.5 * stretch),
-                 lift * (i == 1 ? 1.0 : 0.0));
+    const Vec3 p(t.X[i].x() * (1 + stretch) + 0.3 * stretch * t.X[i].y(),
+                 t.X[i].y() * (1 - 0.5 * stretch), lift * (i == 1 ? 1.0 : 0.0));
     q.segment<3>(3 * i) = R * p + Vec3(0.1, -0.2, 0.3);
   }
   return q;
@@ -52,8 +53,8 @@ TEST(Membrane, ForceIsMinusEnergyGradient) {
     for (double stretch : {0.01, 0.2}) {
       const Eigen::VectorXd q = deformed(t, stretch, 0.001);
       const Eigen::VectorXd f = force_of(q, r);
-      const double err = test::fd_gradient_error([&](const Eigen::VectorXd& y) { return energy_of(y, r); }, q,
-                                                 -f, 1e-8);
+      const double err = test::fd_gradient_error(
+          [&](const Eigen::VectorXd& y) { return energy_of(y, r); }, q, -f, 1e-8);
       // Forces are O(E d ε) ~ 1e2 N/m·m; relative error of central differences ~1e-6.
       EXPECT_LT(err / std::max(1e-12, f.cwiseAbs().maxCoeff()), 1e-5) << "stretch " << stretch;
     }
@@ -70,8 +71,8 @@ TEST(Membrane, WarpedStiffnessIsExactAtRotatedRest) {
     MembraneKinematics k;
     membrane_force(q.segment<3>(0), q.segment<3>(3), q.segment<3>(6), r, kPaper, &k);
     const Eigen::MatrixXd K = membrane_stiffness(k.R, r);
-    const double err = test::fd_jacobian_error([&](const Eigen::VectorXd& y) { return Eigen::VectorXd(-force_of(y, r)); },
-                                               q, K, 1e-9);
+    const double err = test::fd_jacobian_error(
+        [&](const Eigen::VectorXd& y) { return Eigen::VectorXd(-force_of(y, r)); }, q, K, 1e-9);
     EXPECT_LT(err, 1e-4);
   }
   EXPECT_EQ(test::fd_checks_run() - before, 2);
@@ -85,8 +86,8 @@ TEST(Membrane, WarpedStiffnessApproximatesJacobianUnderSmallStrain) {
   MembraneKinematics k;
   membrane_force(q.segment<3>(0), q.segment<3>(3), q.segment<3>(6), r, kPaper, &k);
   const Eigen::MatrixXd K = membrane_stiffness(k.R, r);
-  const double err = test::fd_jacobian_error([&](const Eigen::VectorXd& y) { return Eigen::VectorXd(-force_of(y, r)); },
-                                             q, K, 1e-9);
+  const double err = test::fd_jacobian_error(
+      [&](const Eigen::VectorXd& y) { return Eigen::VectorXd(-force_of(y, r)); }, q, K, 1e-9);
   EXPECT_LT(err, 0.05);
   EXPECT_GT(err, 1e-6);  // and it is an approximation: the term is really dropped
 }
@@ -95,7 +96,8 @@ TEST(Membrane, WarpedStiffnessIsSymmetricPositiveSemidefinite) {
   for (const Tri& t : {kNormal, kSliver}) {
     const MembraneRest r = membrane_rest(t.X[0], t.X[1], t.X[2], kPaper);
     const Eigen::VectorXd q = deformed(t, 0.3, 0.002);
-    const MembraneKinematics k = membrane_kinematics(q.segment<3>(0), q.segment<3>(3), q.segment<3>(6), r);
+    const MembraneKinematics k =
+        membrane_kinematics(q.segment<3>(0), q.segment<3>(3), q.segment<3>(6), r);
     const Eigen::Matrix<double, 9, 9> K = membrane_stiffness(k.R, r);
     EXPECT_LT((K - K.transpose()).cwiseAbs().maxCoeff(), 1e-9 * K.cwiseAbs().maxCoeff());
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> es(K);

@@ -12,7 +12,8 @@ TEST(Membrane, PatchTestAffineDeformation) {
   // An irregular fan: interior node 0 at the origin, six irregular neighbours.
   std::vector<Vec2> X = {Vec2(0.001, -0.0005)};
   for (int i = 0; i < 6; ++i) {
-    const double a = i * M_PI / 3 + 0.2 * std::sin(3.0 * i), r = 0.01 * (1.0 + 0.3 * std::cos(2.0 * i));
+    const double a = i * M_PI / 3 + 0.2 * std::sin(3.0 * i),
+                 r = 0.01 * (1.0 + 0.3 * std::cos(2.0 * i));
     X.emplace_back(r * std::cos(a), r * std::sin(a));
   }
   Eigen::Matrix<double, 3, 2> A;

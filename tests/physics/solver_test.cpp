@@ -74,7 +74,8 @@ TEST(Solver, PcgSolvesWithFixedNodes) {
   for (size_t c = 0; c < fixed_dofs.size(); ++c) xc[c] = x[fixed_dofs[c]];
   const Eigen::VectorXd ref = Aff.ldlt().solve(bf - Afc * xc);
   double err = 0.0;
-  for (size_t a = 0; a < free_dofs.size(); ++a) err = std::max(err, std::abs(ref[a] - x[free_dofs[a]]));
+  for (size_t a = 0; a < free_dofs.size(); ++a)
+    err = std::max(err, std::abs(ref[a] - x[free_dofs[a]]));
   EXPECT_LT(err, 1e-6 * ref.cwiseAbs().maxCoeff());
   EXPECT_EQ(x.segment<3>(9), Vec3(1, 2, 3));  // fixed values untouched
 }
@@ -107,9 +108,11 @@ TEST(Spring, ForceAndStiffness) {
     const bool stretched = (xa - xb).norm() > L;
     if (stretched) {
       // Stretched: the stiffness is the exact Jacobian of −f.
-      EXPECT_LT(test::fd_jacobian_error([&](const Eigen::VectorXd& q) { return Eigen::VectorXd(-spring_force(q, xb, L, k)); },
-                                        xa, spring_stiffness(xa, xb, L, k), 1e-10),
-                1e-4);
+      EXPECT_LT(
+          test::fd_jacobian_error(
+              [&](const Eigen::VectorXd& q) { return Eigen::VectorXd(-spring_force(q, xb, L, k)); },
+              xa, spring_stiffness(xa, xb, L, k), 1e-10),
+          1e-4);
     } else {
       // Compressed: the transverse term is dropped, leaving a PSD rank-one matrix.
       const Mat3 K = spring_stiffness(xa, xb, L, k);

@@ -80,7 +80,9 @@ TEST(KnownAnswers, DampedSwingingSheetLosesEnergy) {
     "handles": [ { "region": { "box": [[0, 0.19], [0.2, 0.2]] } } ]
   })");
   Simulation sim(scene);
-  auto total = [&] { return test::potential_energy(sim) + test::kinetic_energy(sim) + sim.measure().elastic_energy; };
+  auto total = [&] {
+    return test::potential_energy(sim) + test::kinetic_energy(sim) + sim.measure().elastic_energy;
+  };
   std::vector<double> energy = {total()};
   double max_ke = 0.0;
   for (int f = 0; f < 60; ++f) {
@@ -90,7 +92,8 @@ TEST(KnownAnswers, DampedSwingingSheetLosesEnergy) {
     EXPECT_LT(energy.back(), energy.front()) << "frame " << f + 1;
     max_ke = std::max(max_ke, st.kinetic_energy);
   }
-  for (std::size_t f = 10; f < energy.size(); ++f) EXPECT_LT(energy[f], energy[f - 10]) << "frame " << f;
+  for (std::size_t f = 10; f < energy.size(); ++f)
+    EXPECT_LT(energy[f], energy[f - 10]) << "frame " << f;
   // The fall releases m g Δh = 8 g · 9.81 · 5 cm ≈ 3.9 mJ; it really swung, and is nearly still.
   EXPECT_NEAR(energy.front() - energy.back(), 3.9e-3, 0.6e-3);
   EXPECT_GT(max_ke, 1e-3);
@@ -123,7 +126,8 @@ TEST(KnownAnswers, CylinderBendingOnACgalMesh) {
   for (const char* edge : {"0.008", "0.015"}) {
     const Scene scene = test::scene_from(std::string(R"({
       "version": 1, "materials": { "paper": {} }, "sheet": { "size": [0.3, 0.1] },
-      "mesh": { "max_edge": )") + edge + ", \"min_edge\": " + edge + " } }");
+      "mesh": { "max_edge": )") + edge +
+                                         ", \"min_edge\": " + edge + " } }");
     Simulation sim(scene);
     const Material& m = scene.materials.at("paper");
     const double D = plate_rigidity(m.youngs_modulus, m.poisson_ratio, m.thickness);

@@ -22,7 +22,8 @@ TEST_P(Drape, NoNodeEndsASubstepInsideTheObstacle) {
     "materials": { "paper": {} },
     "sheet": { "size": [0.4, 0.4], "placement": { "origin": [-0.2, -0.2, 0.05] } },
     "mesh": { "max_edge": 0.04 },
-    "obstacles": [ )") + GetParam().obstacle + "] }";
+    "obstacles": [ )") + GetParam().obstacle +
+                           "] }";
   Simulation sim(test::scene_from(json));
   double worst = 1e9;
   int touching_frames = 0;
@@ -31,7 +32,8 @@ TEST_P(Drape, NoNodeEndsASubstepInsideTheObstacle) {
     touching_frames += st.contacts > 0;
     const ObstacleState& ob = sim.obstacles()[0];
     for (int n = 0; n < sim.model().num_nodes(); ++n)
-      worst = std::min(worst, ob.shape->signed_distance(ob.pose, sim.state().x.row(n).transpose(), nullptr));
+      worst = std::min(
+          worst, ob.shape->signed_distance(ob.pose, sim.state().x.row(n).transpose(), nullptr));
   }
   EXPECT_GT(touching_frames, 30) << "the sheet must actually rest on the obstacle";
   EXPECT_GE(worst, -1e-9) << "a node ended a substep inside";
@@ -39,12 +41,13 @@ TEST_P(Drape, NoNodeEndsASubstepInsideTheObstacle) {
 
 INSTANTIATE_TEST_SUITE_P(
     Shapes, Drape,
-    ::testing::Values(Case{"sphere", R"({ "type": "sphere", "center": [0, 0, -0.1], "radius": 0.1 })"},
-                      Case{"plane", R"({ "type": "plane", "point": [0, 0, -0.02], "normal": [0, 0.2, 1] })"},
-                      Case{"box", R"({ "type": "box", "center": [0, 0, -0.1], "size": [0.2, 0.15, 0.2] })"},
-                      Case{"mesh", R"({ "type": "mesh", "path": "assets/cube.obj",
+    ::testing::Values(
+        Case{"sphere", R"({ "type": "sphere", "center": [0, 0, -0.1], "radius": 0.1 })"},
+        Case{"plane", R"({ "type": "plane", "point": [0, 0, -0.02], "normal": [0, 0.2, 1] })"},
+        Case{"box", R"({ "type": "box", "center": [0, 0, -0.1], "size": [0.2, 0.15, 0.2] })"},
+        Case{"mesh", R"({ "type": "mesh", "path": "assets/cube.obj",
                                         "keyframes": [ { "t": 0, "translate": [0, 0, -0.55], "rotate_deg": [0, 0, 30] } ] })"},
-                      Case{"moving_box", R"({ "type": "box", "center": [0, 0, -0.3], "size": [0.1, 0.1, 0.1],
+        Case{"moving_box", R"({ "type": "box", "center": [0, 0, -0.3], "size": [0.1, 0.1, 0.1],
                                               "keyframes": [ { "t": 0, "translate": [0, 0, 0] },
                                                              { "t": 0.3, "translate": [0, 0, 0.5] } ] })"}),
     [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });

@@ -16,13 +16,15 @@ inline Scene scene_from(const std::string& json) {
 inline double potential_energy(const Simulation& sim) {
   double e = 0.0;
   const auto& x = sim.state().x;
-  for (int n = 0; n < sim.model().num_nodes(); ++n) e -= sim.model().mass[n] * sim.scene().gravity.dot(x.row(n).transpose());
+  for (int n = 0; n < sim.model().num_nodes(); ++n)
+    e -= sim.model().mass[n] * sim.scene().gravity.dot(x.row(n).transpose());
   return e;
 }
 
 inline double kinetic_energy(const Simulation& sim) {
   double e = 0.0;
-  for (int n = 0; n < sim.model().num_nodes(); ++n) e += 0.5 * sim.model().mass[n] * sim.state().v.row(n).squaredNorm();
+  for (int n = 0; n < sim.model().num_nodes(); ++n)
+    e += 0.5 * sim.model().mass[n] * sim.state().v.row(n).squaredNorm();
   return e;
 }
 

@@ -62,7 +62,8 @@ class Reader {
   M fixed() {
     const std::vector<double> d = raw<double>();
     M m;
-    if (d.size() != static_cast<std::size_t>(m.size())) fail("fixed-size array has the wrong length");
+    if (d.size() != static_cast<std::size_t>(m.size()))
+      fail("fixed-size array has the wrong length");
     std::memcpy(m.data(), d.data(), d.size() * sizeof(double));
     return m;
   }
@@ -126,7 +127,15 @@ std::string encode_checkpoint(const CheckpointData& c) {
   w.pod<std::int64_t>(c.mesh.F.rows());
   w.raw(c.mesh.F.data(), static_cast<std::size_t>(c.mesh.F.size()));
   w.raw(c.mesh.vertex_id.data(), c.mesh.vertex_id.size());
-  w.raw(c.mesh.edges.data(), c.mesh.edges.size());
+  // Field by field: the struct's padding bytes are not initialised and would make two
+  // identical states write different files.
+  w.pod<std::uint64_t>(c.mesh.edges.size());
+  for (const ConstrainedEdge& e : c.mesh.edges) {
+    w.pod<std::int32_t>(e.va);
+    w.pod<std::int32_t>(e.vb);
+    w.pod<std::uint32_t>(e.layer_mask);
+    w.pod<std::uint8_t>(static_cast<std::uint8_t>(e.kind));
+  }
   put_points(w, c.x.data(), c.x.rows(), 3);
   put_points(w, c.v.data(), c.v.rows(), 3);
   w.raw(c.springs_alive.data(), c.springs_alive.size());
@@ -148,19 +157,24 @@ std::string encode_checkpoint(const CheckpointData& c) {
 }
 
 CheckpointData decode_checkpoint(const std::string& bytes, const std::string& where) {
-  auto fail = [&](const std::string& what) { throw Error(ErrorKind::Io, where, "bad checkpoint: " + what); };
+  auto fail = [&](const std::string& what) {
+    throw Error(ErrorKind::Io, where, "bad checkpoint: " + what);
+  };
   const std::size_t head = sizeof kMagic + sizeof(std::uint32_t) + sizeof(std::uint64_t);
-  if (bytes.size() < head + sizeof(std::uint64_t) || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+  if (bytes.size() < head + sizeof(std::uint64_t) ||
+      std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
     fail("not a lamina checkpoint");
   std::uint32_t format;
   std::uint64_t size, hash;
   std::memcpy(&format, bytes.data() + sizeof kMagic, sizeof format);
   std::memcpy(&size, bytes.data() + sizeof kMagic + sizeof format, sizeof size);
   if (format != kCheckpointFormat)
-    fail("format version " + std::to_string(format) + ", this lamina reads " + std::to_string(kCheckpointFormat));
+    fail("format version " + std::to_string(format) + ", this lamina reads " +
+         std::to_string(kCheckpointFormat));
   if (size != bytes.size() - head - sizeof hash) fail("torn (size does not match)");
   std::memcpy(&hash, bytes.data() + head + size, sizeof hash);
-  if (hash != fnv1a64(std::string_view(bytes).substr(head, size))) fail("corrupt (checksum does not match)");
+  if (hash != fnv1a64(std::string_view(bytes).substr(head, size)))
+    fail("corrupt (checksum does not match)");
 
   Reader r(bytes, head, head + size, where);
   CheckpointData c;
@@ -181,7 +195,8 @@ CheckpointData decode_checkpoint(const std::string& bytes, const std::string& wh
     op.sizing.gradation = r.pod<double>();
     const std::vector<double> seeds = r.raw<double>();
     if (seeds.size() % 2 != 0) r.fail("odd seed array");
-    for (std::size_t i = 0; i < seeds.size(); i += 2) op.sizing.seeds.emplace_back(seeds[i], seeds[i + 1]);
+    for (std::size_t i = 0; i < seeds.size(); i += 2)
+      op.sizing.seeds.emplace_back(seeds[i], seeds[i + 1]);
     op.a = r.fixed<Vec2>();
     op.b = r.fixed<Vec2>();
     op.mask = r.pod<std::uint32_t>();
@@ -195,7 +210,17 @@ CheckpointData decode_checkpoint(const std::string& bytes, const std::string& wh
   c.mesh.F.resize(faces, 3);
   std::memcpy(c.mesh.F.data(), F.data(), F.size() * sizeof(int));
   c.mesh.vertex_id = r.raw<std::int64_t>();
-  c.mesh.edges = r.raw<ConstrainedEdge>();
+  const auto edges = r.pod<std::uint64_t>();
+  for (std::uint64_t k = 0; k < edges; ++k) {
+    ConstrainedEdge e;
+    e.va = r.pod<std::int32_t>();
+    e.vb = r.pod<std::int32_t>();
+    e.layer_mask = r.pod<std::uint32_t>();
+    const auto kind = r.pod<std::uint8_t>();
+    if (kind > static_cast<std::uint8_t>(EdgeKind::PreCut)) r.fail("unknown edge kind");
+    e.kind = static_cast<EdgeKind>(kind);
+    c.mesh.edges.push_back(e);
+  }
   c.x = get_points<Points3>(r, 3);
   c.v = get_points<Points3>(r, 3);
   c.springs_alive = r.raw<std::uint8_t>();

@@ -24,12 +24,12 @@ namespace lamina {
 struct TopologyOp {
   enum class Kind : std::uint8_t { Refine = 0, Cut = 1 };
   Kind kind = Kind::Refine;
-  double max_edge = 0.0;       ///< Refine
-  double shape_bound_b = 0.0;  ///< Refine
-  SizingSpec sizing;           ///< Refine
+  double max_edge = 0.0;                    ///< Refine
+  double shape_bound_b = 0.0;               ///< Refine
+  SizingSpec sizing;                        ///< Refine
   Vec2 a = Vec2::Zero(), b = Vec2::Zero();  ///< Cut
-  std::uint32_t mask = 0;      ///< Cut: layers cut
-  double snap = 0.0;           ///< Cut
+  std::uint32_t mask = 0;                   ///< Cut: layers cut
+  double snap = 0.0;                        ///< Cut
 };
 
 struct ObstacleCheckpoint {
@@ -46,8 +46,8 @@ struct CheckpointData {
   std::int64_t substeps_done = 0;
   std::array<std::uint64_t, 4> rng{};
   std::vector<TopologyOp> topology;
-  MaterialMesh mesh;            ///< to verify the replay
-  Points3 x, v;                 ///< all nodes of all layers
+  MaterialMesh mesh;  ///< to verify the replay
+  Points3 x, v;       ///< all nodes of all layers
   std::vector<std::uint8_t> springs_alive;
   std::vector<ObstacleCheckpoint> obstacles;
 };

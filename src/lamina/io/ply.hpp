@@ -13,11 +13,11 @@ namespace lamina {
 
 /// One layer at one frame: a vertex per node.
 struct LayerFrame {
-  Points3 x;       ///< |N|×3 world positions
-  Points2 uv;      ///< |N|×2 material coordinates
-  Points3 v;       ///< |N|×3 velocities
-  Triangles faces; ///< |F|×3 node indices
-  Points3 stress;  ///< |F|×3 material-frame stress (σ_uu, σ_vv, σ_uv), Pa
+  Points3 x;        ///< |N|×3 world positions
+  Points2 uv;       ///< |N|×2 material coordinates
+  Points3 v;        ///< |N|×3 velocities
+  Triangles faces;  ///< |F|×3 node indices
+  Points3 stress;   ///< |F|×3 material-frame stress (σ_uu, σ_vv, σ_uv), Pa
 };
 
 /// Encodes a layer frame as PLY bytes: vertex `float x y z u v vx vy vz`, face
@@ -31,8 +31,9 @@ std::string encode_material_ply(const MaterialMesh& mesh, const std::vector<std:
 /// A PLY file as read back: every element's scalar properties as doubles, lists separately.
 struct PlyData {
   std::vector<std::string> comments;
-  std::map<std::string, std::size_t> counts;                                  ///< element → rows
-  std::map<std::string, std::map<std::string, std::vector<double>>> scalars;  ///< element → property → values
+  std::map<std::string, std::size_t> counts;  ///< element → rows
+  std::map<std::string, std::map<std::string, std::vector<double>>>
+      scalars;  ///< element → property → values
   std::map<std::string, std::map<std::string, std::vector<std::vector<int>>>> lists;
 };
 

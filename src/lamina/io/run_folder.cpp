@@ -37,14 +37,17 @@ RunFolder RunFolder::create(const std::filesystem::path& root, bool force) {
   if (fs::exists(root, ec)) {
     const bool empty = fs::is_directory(root, ec) && fs::is_empty(root, ec);
     if (!force && !empty)
-      throw Error(ErrorKind::Usage, root.string(), "the output folder exists; pass --force to replace it");
+      throw Error(ErrorKind::Usage, root.string(),
+                  "the output folder exists; pass --force to replace it");
     if (!empty) {
       if (!fs::exists(root / "manifest.json", ec))
         throw Error(ErrorKind::Usage, root.string(),
-                    "the output folder exists and is not a lamina run folder (no manifest.json); refusing to "
+                    "the output folder exists and is not a lamina run folder (no manifest.json); "
+                    "refusing to "
                     "replace it even with --force");
       fs::remove_all(root, ec);
-      if (ec) throw Error(ErrorKind::Io, root.string(), "cannot remove the old run: " + ec.message());
+      if (ec)
+        throw Error(ErrorKind::Io, root.string(), "cannot remove the old run: " + ec.message());
     }
   }
   for (const fs::path& p : {root, root / "frames", root / "material", root / "checkpoints"}) {
@@ -56,7 +59,8 @@ RunFolder RunFolder::create(const std::filesystem::path& root, bool force) {
 
 RunFolder RunFolder::open(const std::filesystem::path& root) {
   if (!std::filesystem::exists(root / "manifest.json"))
-    throw Error(ErrorKind::MissingInput, root.string(), "not a lamina run folder (no manifest.json)");
+    throw Error(ErrorKind::MissingInput, root.string(),
+                "not a lamina run folder (no manifest.json)");
   return RunFolder(root);
 }
 
@@ -88,7 +92,9 @@ void RunFolder::write_json(const std::string& name, const nlohmann::ordered_json
   write_file_atomic(root_ / name, j.dump(2) + "\n");
 }
 
-void RunFolder::append_stats(const nlohmann::ordered_json& line) const { append_line(stats_path(), line.dump()); }
+void RunFolder::append_stats(const nlohmann::ordered_json& line) const {
+  append_line(stats_path(), line.dump());
+}
 
 std::string RunFolder::write_layer(int layer, int frame, const LayerFrame& fr,
                                    const std::vector<std::string>& comments) const {
@@ -99,7 +105,8 @@ std::string RunFolder::write_layer(int layer, int frame, const LayerFrame& fr,
 
 std::string RunFolder::write_material(int frame, const MaterialMesh& mesh) const {
   const std::filesystem::path p = material_path(frame);
-  write_file_atomic(p, encode_material_ply(mesh, {"lamina material mesh, frame " + std::to_string(frame)}));
+  write_file_atomic(
+      p, encode_material_ply(mesh, {"lamina material mesh, frame " + std::to_string(frame)}));
   return "material/" + p.filename().string();
 }
 

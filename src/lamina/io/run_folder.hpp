@@ -37,7 +37,8 @@ class RunFolder {
   void write_json(const std::string& name, const nlohmann::ordered_json& j) const;
   void append_stats(const nlohmann::ordered_json& line) const;
   /// Writes layer L of frame F; returns the file's name relative to the root.
-  std::string write_layer(int layer, int frame, const LayerFrame& fr, const std::vector<std::string>& comments) const;
+  std::string write_layer(int layer, int frame, const LayerFrame& fr,
+                          const std::vector<std::string>& comments) const;
   std::string write_material(int frame, const MaterialMesh& mesh) const;
   /// Writes layer L of frame F as OBJ (obj/ is made on first use), texture coordinates
   /// normalised by the sheet's material-space box (uv_min, uv_size), and the layer's MTL in

@@ -19,11 +19,13 @@ struct InvariantReport {
 /// material mesh, that every constrained edge is an edge of the mesh whose marks fit the
 /// layer count, that boundary edges have one face and cut edges two, and, when
 /// expected_area > 0, that the total area matches it to a relative 1e-9.
-InvariantReport check_material_mesh(const MaterialMesh& mesh, int num_layers, double expected_area = 0.0);
+InvariantReport check_material_mesh(const MaterialMesh& mesh, int num_layers,
+                                    double expected_area = 0.0);
 
 /// Checks a layer's topology against its mesh: index ranges, every node used, each node's
 /// corners at its own vertex, and the layer's world mesh is manifold (each node's faces form
 /// one fan; no edge between two nodes has more than two faces).
-InvariantReport check_layer_topology(const MaterialMesh& mesh, const LayerTopology& topo, int layer);
+InvariantReport check_layer_topology(const MaterialMesh& mesh, const LayerTopology& topo,
+                                     int layer);
 
 }  // namespace lamina

@@ -24,10 +24,10 @@ struct ConstrainedEdge {
 };
 
 struct MaterialMesh {
-  Points2 X;                             ///< |V|×2 material (UV) coordinates, metres
-  Triangles F;                           ///< |F|×3, counter-clockwise
-  std::vector<std::int64_t> vertex_id;   ///< |V| stable ids, kept across extractions
-  std::vector<ConstrainedEdge> edges;    ///< constrained edges, va < vb
+  Points2 X;                            ///< |V|×2 material (UV) coordinates, metres
+  Triangles F;                          ///< |F|×3, counter-clockwise
+  std::vector<std::int64_t> vertex_id;  ///< |V| stable ids, kept across extractions
+  std::vector<ConstrainedEdge> edges;   ///< constrained edges, va < vb
 
   int num_vertices() const { return static_cast<int>(X.rows()); }
   int num_faces() const { return static_cast<int>(F.rows()); }

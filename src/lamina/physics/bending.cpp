@@ -32,9 +32,13 @@ Eigen::Matrix4d hinge_matrix(const Vec2& X0, const Vec2& X1, const Vec2& X2, con
   return (3.0 / std::max(area, 1e-300)) * K * K.transpose();
 }
 
-double plate_rigidity(double E, double nu, double d) { return E * d * d * d / (12.0 * (1.0 - nu * nu)); }
+double plate_rigidity(double E, double nu, double d) {
+  return E * d * d * d / (12.0 * (1.0 - nu * nu));
+}
 
-double bending_stiffness_auto(double E, double nu, double d) { return plate_rigidity(E, nu, d) / 3.2; }
+double bending_stiffness_auto(double E, double nu, double d) {
+  return plate_rigidity(E, nu, d) / 3.2;
+}
 
 double hinge_energy(const Hinge& h, const Points3& x) {
   double e = 0.0;

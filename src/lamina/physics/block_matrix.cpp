@@ -19,9 +19,11 @@ void BlockMatrix::build_pattern(int n, std::vector<std::pair<int, int>> pairs) {
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     ++row_start_[static_cast<std::size_t>(pairs[k].first) + 1];
     col_[k] = pairs[k].second;
-    if (pairs[k].first == pairs[k].second) diag_[static_cast<std::size_t>(pairs[k].first)] = static_cast<int>(k);
+    if (pairs[k].first == pairs[k].second)
+      diag_[static_cast<std::size_t>(pairs[k].first)] = static_cast<int>(k);
   }
-  for (int i = 0; i < n; ++i) row_start_[static_cast<std::size_t>(i) + 1] += row_start_[static_cast<std::size_t>(i)];
+  for (int i = 0; i < n; ++i)
+    row_start_[static_cast<std::size_t>(i) + 1] += row_start_[static_cast<std::size_t>(i)];
   val_.assign(9 * col_.size(), 0.0);
 }
 
@@ -33,14 +35,14 @@ int BlockMatrix::find(int i, int j) const {
 }
 
 void BlockMatrix::set_zero() {
-  parallel_for(static_cast<std::ptrdiff_t>(val_.size() / 9), [&](std::ptrdiff_t k) {
-    std::fill_n(val_.data() + 9 * k, 9, 0.0);
-  });
+  parallel_for(static_cast<std::ptrdiff_t>(val_.size() / 9),
+               [&](std::ptrdiff_t k) { std::fill_n(val_.data() + 9 * k, 9, 0.0); });
 }
 
 Vec3 BlockMatrix::multiply_row(int i, const Eigen::VectorXd& x) const {
   Vec3 s = Vec3::Zero();
-  for (int k = row_start_[static_cast<std::size_t>(i)]; k < row_start_[static_cast<std::size_t>(i) + 1]; ++k)
+  for (int k = row_start_[static_cast<std::size_t>(i)];
+       k < row_start_[static_cast<std::size_t>(i) + 1]; ++k)
     s += block(k) * x.segment<3>(3 * col_[static_cast<std::size_t>(k)]);
   return s;
 }

@@ -14,8 +14,9 @@ LayerMaterial layer_material(const Scene& scene, int layer) {
   lm.alpha = m.rayleigh_alpha;
   lm.beta = m.rayleigh_beta;
   lm.gamma = m.air_drag;
-  lm.bending = m.bending_stiffness ? *m.bending_stiffness
-                                   : bending_stiffness_auto(m.youngs_modulus, m.poisson_ratio, m.thickness);
+  lm.bending = m.bending_stiffness
+                   ? *m.bending_stiffness
+                   : bending_stiffness_auto(m.youngs_modulus, m.poisson_ratio, m.thickness);
   return lm;
 }
 
@@ -60,7 +61,9 @@ SheetModel build_sheet_model(const Scene& scene, const MaterialMesh& mesh,
   model.node_offset.assign(static_cast<std::size_t>(L) + 1, 0);
   for (int l = 0; l < L; ++l) {
     model.materials.push_back(layer_material(scene, l));
-    model.node_offset[static_cast<std::size_t>(l) + 1] = model.node_offset[static_cast<std::size_t>(l)] + layers[static_cast<std::size_t>(l)].num_nodes();
+    model.node_offset[static_cast<std::size_t>(l) + 1] =
+        model.node_offset[static_cast<std::size_t>(l)] +
+        layers[static_cast<std::size_t>(l)].num_nodes();
   }
   const int N = model.node_offset.back();
   model.node_vertex.resize(static_cast<std::size_t>(N));
@@ -71,14 +74,16 @@ SheetModel build_sheet_model(const Scene& scene, const MaterialMesh& mesh,
     const LayerTopology& topo = layers[static_cast<std::size_t>(l)];
     const LayerMaterial& lm = model.materials[static_cast<std::size_t>(l)];
     for (int n = 0; n < topo.num_nodes(); ++n) {
-      model.node_vertex[static_cast<std::size_t>(off + n)] = topo.node_vertex[static_cast<std::size_t>(n)];
+      model.node_vertex[static_cast<std::size_t>(off + n)] =
+          topo.node_vertex[static_cast<std::size_t>(n)];
       model.node_layer[static_cast<std::size_t>(off + n)] = l;
     }
     for (int f = 0; f < mesh.num_faces(); ++f) {
       MembraneElement e;
       e.layer = l;
       e.face = f;
-      for (int k = 0; k < 3; ++k) e.nodes[static_cast<std::size_t>(k)] = off + topo.corner_node(f, k);
+      for (int k = 0; k < 3; ++k)
+        e.nodes[static_cast<std::size_t>(k)] = off + topo.corner_node(f, k);
       e.rest = membrane_rest(mesh.X.row(mesh.F(f, 0)), mesh.X.row(mesh.F(f, 1)),
                              mesh.X.row(mesh.F(f, 2)), lm.elastic);
       const double m3 = lm.density * lm.elastic.thickness * e.rest.area / 3.0;
@@ -95,11 +100,13 @@ SheetModel build_sheet_model(const Scene& scene, const MaterialMesh& mesh,
     const int od = model.node_offset[static_cast<std::size_t>(l) + 1];
     std::vector<std::pair<int, int>> pairs;
     for (int f = 0; f < mesh.num_faces(); ++f)
-      for (int k = 0; k < 3; ++k) pairs.emplace_back(ou + up.corner_node(f, k), od + down.corner_node(f, k));
+      for (int k = 0; k < 3; ++k)
+        pairs.emplace_back(ou + up.corner_node(f, k), od + down.corner_node(f, k));
     std::sort(pairs.begin(), pairs.end());
     pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
     for (const auto& [a, b] : pairs)
-      model.springs.push_back(Spring{a, b, scene.sheet.layer_gap, scene.sheet.spring_stiffness, true});
+      model.springs.push_back(
+          Spring{a, b, scene.sheet.layer_gap, scene.sheet.spring_stiffness, true});
   }
   return model;
 }

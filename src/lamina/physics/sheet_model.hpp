@@ -19,28 +19,28 @@ namespace lamina {
 struct LayerMaterial {
   PlaneStress elastic;
   double density = 0.0;
-  double alpha = 0.0;   ///< Rayleigh mass damping, 1/s
-  double beta = 0.0;    ///< Rayleigh stiffness damping, s
-  double gamma = 1.0;   ///< air drag: velocity factor per substep
-  double bending = 0.0; ///< k_b, N·m
+  double alpha = 0.0;    ///< Rayleigh mass damping, 1/s
+  double beta = 0.0;     ///< Rayleigh stiffness damping, s
+  double gamma = 1.0;    ///< air drag: velocity factor per substep
+  double bending = 0.0;  ///< k_b, N·m
 };
 
 struct MembraneElement {
   std::array<int, 3> nodes{};  ///< global node indices
   int layer = 0;
-  int face = 0;                ///< material face
+  int face = 0;  ///< material face
   MembraneRest rest;
 };
 
 struct SheetModel {
-  std::vector<int> node_offset;        ///< |layers|+1
-  std::vector<int> node_vertex;        ///< |N| material vertex of each global node
-  std::vector<int> node_layer;         ///< |N|
-  std::vector<LayerMaterial> materials;  ///< per layer
+  std::vector<int> node_offset;           ///< |layers|+1
+  std::vector<int> node_vertex;           ///< |N| material vertex of each global node
+  std::vector<int> node_layer;            ///< |N|
+  std::vector<LayerMaterial> materials;   ///< per layer
   std::vector<MembraneElement> elements;  ///< layer-major: layer L, face f at L·|F| + f
   std::vector<Hinge> hinges;
   std::vector<Spring> springs;
-  std::vector<double> mass;            ///< |N| lumped ρ·d·A/3 per corner, kg
+  std::vector<double> mass;  ///< |N| lumped ρ·d·A/3 per corner, kg
 
   int num_nodes() const { return static_cast<int>(node_vertex.size()); }
   int num_layers() const { return static_cast<int>(materials.size()); }

@@ -5,7 +5,7 @@
 namespace lamina {
 
 struct Spring {
-  int a = -1, b = -1;       ///< nodes (global indices), a in the upper layer
+  int a = -1, b = -1;        ///< nodes (global indices), a in the upper layer
   double rest_length = 0.0;  ///< Δ, m
   double stiffness = 0.0;    ///< k, N/m
   bool alive = true;

@@ -23,9 +23,10 @@ double inv_mass(const SheetModel& model, const std::vector<char>& pinned, int n)
 /// (measured on tests/sim KnownAnswers.StrainLimitHoldsWhenAHandleYanksTheSheet).
 constexpr double kOmega = 1.7;
 
-bool project_triangle(const SheetModel& model, const MembraneElement& el, const std::vector<char>& pinned,
-                      double lo, double hi, Points3& x) {
-  const MembraneKinematics k = membrane_kinematics(x.row(el.nodes[0]), x.row(el.nodes[1]), x.row(el.nodes[2]), el.rest);
+bool project_triangle(const SheetModel& model, const MembraneElement& el,
+                      const std::vector<char>& pinned, double lo, double hi, Points3& x) {
+  const MembraneKinematics k =
+      membrane_kinematics(x.row(el.nodes[0]), x.row(el.nodes[1]), x.row(el.nodes[2]), el.rest);
   const Vec2 s = k.singular_values;
   // A relative slack of 1e-9 keeps sweeps from chasing round-off forever.
   if (s.x() <= hi * (1.0 + 1e-9) && s.y() >= lo * (1.0 - 1e-9)) return false;
@@ -37,22 +38,26 @@ bool project_triangle(const SheetModel& model, const MembraneElement& el, const 
   double w[3], wsum = 0.0;
   for (int i = 0; i < 3; ++i) {
     // A pinned corner gets (nearly) all the weight, so the others move around it.
-    w[i] = pinned[static_cast<std::size_t>(el.nodes[static_cast<std::size_t>(i)])] ? 1e12 : model.mass[static_cast<std::size_t>(el.nodes[static_cast<std::size_t>(i)])];
+    w[i] = pinned[static_cast<std::size_t>(el.nodes[static_cast<std::size_t>(i)])]
+               ? 1e12
+               : model.mass[static_cast<std::size_t>(el.nodes[static_cast<std::size_t>(i)])];
     wsum += w[i];
   }
   Vec3 c = Vec3::Zero();
-  for (int i = 0; i < 3; ++i) c += w[i] * (Vec3(x.row(el.nodes[static_cast<std::size_t>(i)])) - y[i]);
+  for (int i = 0; i < 3; ++i)
+    c += w[i] * (Vec3(x.row(el.nodes[static_cast<std::size_t>(i)])) - y[i]);
   c /= wsum;
   for (int i = 0; i < 3; ++i) {
     const int n = el.nodes[static_cast<std::size_t>(i)];
-    if (!pinned[static_cast<std::size_t>(n)]) x.row(n) += kOmega * ((c + y[i]).transpose() - x.row(n));
+    if (!pinned[static_cast<std::size_t>(n)])
+      x.row(n) += kOmega * ((c + y[i]).transpose() - x.row(n));
   }
   return true;
 }
 
 /// Unfolds a hinge folded past max_fold by rotating its two wing nodes about the hinge edge.
-bool project_hinge(const SheetModel& model, const Hinge& h, const std::vector<char>& pinned, double max_fold,
-                   Points3& x) {
+bool project_hinge(const SheetModel& model, const Hinge& h, const std::vector<char>& pinned,
+                   double max_fold, Points3& x) {
   const double theta = hinge_fold_angle(h, x);
   if (theta <= max_fold) return false;
   const Vec3 x0 = x.row(h.nodes[0]), x1 = x.row(h.nodes[1]);
@@ -77,8 +82,8 @@ bool project_hinge(const SheetModel& model, const Hinge& h, const std::vector<ch
   return true;
 }
 
-bool project_spring(const SheetModel& model, const Spring& sp, const std::vector<char>& pinned, double lo,
-                    double hi, Points3& x) {
+bool project_spring(const SheetModel& model, const Spring& sp, const std::vector<char>& pinned,
+                    double lo, double hi, Points3& x) {
   if (!sp.alive) return false;
   const Vec3 d = x.row(sp.a) - x.row(sp.b);
   const double len = d.norm();
@@ -106,7 +111,8 @@ Vec2 StrainLimiter::stretch_range(const SheetModel& model, const Points3& x) {
   const auto n = static_cast<std::ptrdiff_t>(model.elements.size());
   auto sv = [&](std::ptrdiff_t e) {
     const MembraneElement& el = model.elements[static_cast<std::size_t>(e)];
-    return membrane_kinematics(x.row(el.nodes[0]), x.row(el.nodes[1]), x.row(el.nodes[2]), el.rest).singular_values;
+    return membrane_kinematics(x.row(el.nodes[0]), x.row(el.nodes[1]), x.row(el.nodes[2]), el.rest)
+        .singular_values;
   };
   const double hi = parallel_max(n, 0.0, [&](std::ptrdiff_t e) { return sv(e).x(); });
   const double lo = -parallel_max(n, -1e300, [&](std::ptrdiff_t e) { return -sv(e).y(); });
@@ -114,8 +120,8 @@ Vec2 StrainLimiter::stretch_range(const SheetModel& model, const Points3& x) {
 }
 
 StrainLimitReport StrainLimiter::apply(const SheetModel& model, Points3& x, Points3& v,
-                                       const std::vector<char>& pinned, const StrainLimitOptions& opt,
-                                       double dt) const {
+                                       const std::vector<char>& pinned,
+                                       const StrainLimitOptions& opt, double dt) const {
   const Points3 x_before = x;
   StrainLimitReport rep;
   const double lo = opt.stretch_lo, hi = opt.stretch_hi;
@@ -131,19 +137,23 @@ StrainLimitReport StrainLimiter::apply(const SheetModel& model, Points3& x, Poin
       }
     };
     run(elem_colors_, [&](int e) {
-      return project_triangle(model, model.elements[static_cast<std::size_t>(e)], pinned, lo, hi, x);
+      return project_triangle(model, model.elements[static_cast<std::size_t>(e)], pinned, lo, hi,
+                              x);
     });
     run(hinge_colors_, [&](int h) {
-      return project_hinge(model, model.hinges[static_cast<std::size_t>(h)], pinned, opt.max_fold_rad, x);
+      return project_hinge(model, model.hinges[static_cast<std::size_t>(h)], pinned,
+                           opt.max_fold_rad, x);
     });
     run(spring_colors_, [&](int s) {
-      return project_spring(model, model.springs[static_cast<std::size_t>(s)], pinned, opt.spring_lo, opt.spring_hi, x);
+      return project_spring(model, model.springs[static_cast<std::size_t>(s)], pinned,
+                            opt.spring_lo, opt.spring_hi, x);
     });
     rep.sweeps = sweep + 1;
     if (!moved_any) break;
   }
   if (dt > 0.0) {
-    parallel_for(x.rows(), [&](std::ptrdiff_t i) { v.row(i) += (x.row(i) - x_before.row(i)) / dt; });
+    parallel_for(x.rows(),
+                 [&](std::ptrdiff_t i) { v.row(i) += (x.row(i) - x_before.row(i)) / dt; });
   }
   const Vec2 range = stretch_range(model, x);
   rep.min_stretch = range.x();

@@ -31,8 +31,9 @@ class StrainLimiter {
   StrainLimiter(const SheetModel& model, const Integrator& integrator);
 
   /// Limits x in place and adds Δx/Δt to v. With dt ≤ 0, velocities are left alone.
-  StrainLimitReport apply(const SheetModel& model, Points3& x, Points3& v, const std::vector<char>& pinned,
-                          const StrainLimitOptions& opt, double dt) const;
+  StrainLimitReport apply(const SheetModel& model, Points3& x, Points3& v,
+                          const std::vector<char>& pinned, const StrainLimitOptions& opt,
+                          double dt) const;
 
   /// Largest and smallest singular value over all triangles at x.
   static Vec2 stretch_range(const SheetModel& model, const Points3& x);

@@ -10,7 +10,9 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
   j["frame"] = s.frame;
   j["time"] = s.time;
   j["wall_ms"] = s.wall_ms;
-  j["stage_ms"] = {{"remesh", s.remesh_ms}, {"dynamics", s.dynamics_ms}, {"fracture", s.fracture_ms},
+  j["stage_ms"] = {{"remesh", s.remesh_ms},
+                   {"dynamics", s.dynamics_ms},
+                   {"fracture", s.fracture_ms},
                    {"output", s.output_ms}};
   j["triangles"] = s.triangles;
   j["vertices"] = s.vertices;

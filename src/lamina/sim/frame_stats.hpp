@@ -20,20 +20,20 @@ struct FrameStats {
   double remesh_ms = 0.0, dynamics_ms = 0.0, fracture_ms = 0.0, output_ms = 0.0;
   int triangles = 0;
   int vertices = 0;
-  std::vector<int> nodes;      ///< per layer
-  std::vector<int> cuts;       ///< cut edges per layer (cracks and notches)
+  std::vector<int> nodes;  ///< per layer
+  std::vector<int> cuts;   ///< cut edges per layer (cracks and notches)
   int new_cuts = 0;
   std::vector<int> fragments;  ///< connected pieces per layer
   int springs_alive = 0;
-  long pcg_iterations = 0;     ///< summed over the frame's substeps
-  int pcg_unconverged = 0;     ///< substeps whose solve stopped at the iteration cap
+  long pcg_iterations = 0;  ///< summed over the frame's substeps
+  int pcg_unconverged = 0;  ///< substeps whose solve stopped at the iteration cap
   double kinetic_energy = 0.0;
   double elastic_energy = 0.0;
   double min_angle_deg = 0.0;
   double max_stretch = 1.0;
   std::vector<Vec3> handle_forces;  ///< force each handle applies to the sheet, N
   std::vector<ObstacleStats> obstacles;
-  int contacts = 0;            ///< node–obstacle contacts over the frame
+  int contacts = 0;  ///< node–obstacle contacts over the frame
 };
 
 /// The stats line as JSON (keys in the contract's order, numbers as computed).

@@ -2,17 +2,17 @@
 
 #include <unistd.h>
 
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <regex>
-#include <spdlog/sinks/basic_file_sink.h>
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
 #include <sstream>
-#include <tbb/global_control.h>
-#include <tbb/info.h>
 
 #include "lamina/core/atomic_file.hpp"
 #include "lamina/core/error.hpp"
@@ -30,12 +30,18 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
-std::shared_ptr<spdlog::logger> make_logger(const RunFolder& folder, bool truncate) {
+std::shared_ptr<spdlog::logger> make_logger(const RunFolder& folder, bool truncate,
+                                            Verbosity verbosity) {
   auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
-  console->set_level(spdlog::level::warn);
-  auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>(folder.log_path().string(), truncate);
+  console->set_level(verbosity == Verbosity::Quiet     ? spdlog::level::err
+                     : verbosity == Verbosity::Verbose ? spdlog::level::info
+                                                       : spdlog::level::warn);
+  auto file =
+      std::make_shared<spdlog::sinks::basic_file_sink_mt>(folder.log_path().string(), truncate);
   file->set_level(spdlog::level::info);
   auto log = std::make_shared<spdlog::logger>("lamina", spdlog::sinks_init_list{console, file});
   log->set_level(spdlog::level::info);
@@ -47,7 +53,8 @@ std::shared_ptr<spdlog::logger> make_logger(const RunFolder& folder, bool trunca
 class Progress {
  public:
   Progress(ProgressMode mode, int frames) : frames_(frames) {
-    mode_ = mode == ProgressMode::Auto ? (::isatty(2) ? ProgressMode::Bar : ProgressMode::Plain) : mode;
+    mode_ =
+        mode == ProgressMode::Auto ? (::isatty(2) ? ProgressMode::Bar : ProgressMode::Plain) : mode;
   }
   void frame(const FrameStats& s, double elapsed_s, int first_frame) {
     const int done = s.frame - first_frame;
@@ -59,18 +66,19 @@ class Progress {
         const int width = 30, filled = frames_ > 0 ? width * s.frame / frames_ : width;
         std::fprintf(stderr, "\r[%s%s] frame %d/%d  t=%.3f s  ETA %.0f s  %d tris  %d cuts ",
                      std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                     std::string(static_cast<std::size_t>(width - filled), '.').c_str(), s.frame, frames_, s.time,
-                     eta, s.triangles, cuts);
+                     std::string(static_cast<std::size_t>(width - filled), '.').c_str(), s.frame,
+                     frames_, s.time, eta, s.triangles, cuts);
         if (s.frame == frames_) std::fprintf(stderr, "\n");
         break;
       }
       case ProgressMode::Plain:
-        std::fprintf(stderr, "frame %d/%d t=%.4f s %.1f ms %d triangles %d cuts ETA %.0f s\n", s.frame, frames_,
-                     s.time, s.wall_ms, s.triangles, cuts, eta);
+        std::fprintf(stderr, "frame %d/%d t=%.4f s %.1f ms %d triangles %d cuts ETA %.0f s\n",
+                     s.frame, frames_, s.time, s.wall_ms, s.triangles, cuts, eta);
         break;
       case ProgressMode::Json:
         std::fprintf(stderr,
-                     "{\"frame\":%d,\"frames\":%d,\"time\":%.6g,\"wall_ms\":%.3f,\"triangles\":%d,\"cuts\":%d,"
+                     "{\"frame\":%d,\"frames\":%d,\"time\":%.6g,\"wall_ms\":%.3f,\"triangles\":%d,"
+                     "\"cuts\":%d,"
                      "\"eta_s\":%.1f}\n",
                      s.frame, frames_, s.time, s.wall_ms, s.triangles, cuts, eta);
         break;
@@ -95,9 +103,13 @@ std::vector<std::string> ply_comments(const Simulation& sim, int layer) {
 /// advances; shared by `run` and `resume`.
 class Driver {
  public:
-  Driver(Simulation& sim, const RunFolder& folder, nlohmann::ordered_json manifest, std::string scene_hash,
-         std::shared_ptr<spdlog::logger> log)
-      : sim_(sim), folder_(folder), manifest_(std::move(manifest)), hash_(std::move(scene_hash)), log_(std::move(log)) {
+  Driver(Simulation& sim, const RunFolder& folder, nlohmann::ordered_json manifest,
+         std::string scene_hash, std::shared_ptr<spdlog::logger> log)
+      : sim_(sim),
+        folder_(folder),
+        manifest_(std::move(manifest)),
+        hash_(std::move(scene_hash)),
+        log_(std::move(log)) {
     const Scene& scene = sim_.scene();
     for (const Vec2& p : scene.sheet.outline) uv_box_.extend(p);
     const auto& f = scene.output.formats;
@@ -122,8 +134,9 @@ class Driver {
       const LayerFrame fr = sim_.layer_frame(l);
       files.push_back(folder_.write_layer(l, sim_.frame(), fr, ply_comments(sim_, l)));
       if (write_obj_)
-        for (const std::string& f : folder_.write_layer_obj(l, sim_.frame(), fr, sim_.scene().sheet.layers[l].color,
-                                                            uv_box_.min(), uv_box_.sizes()))
+        for (const std::string& f :
+             folder_.write_layer_obj(l, sim_.frame(), fr, sim_.scene().sheet.layers[l].color,
+                                     uv_box_.min(), uv_box_.sizes()))
           files.push_back(f);
       if (write_vtu_) {
         const std::string vtu = folder_.write_layer_vtu(l, sim_.frame(), sim_.time(), fr);
@@ -168,7 +181,8 @@ class Driver {
         const bool stop = interrupt && interrupt->load();
         if ((ckpt_every > 0 && sim_.frame() % ckpt_every == 0) || stop) write_checkpoint();
         if (st.pcg_unconverged > 0)
-          log_->warn("frame {}: {} substeps stopped at the PCG iteration cap", st.frame, st.pcg_unconverged);
+          log_->warn("frame {}: {} substeps stopped at the PCG iteration cap", st.frame,
+                     st.pcg_unconverged);
         progress.frame(st, seconds_since(t_run), first);
         if (stop) {
           outcome.exit_code = static_cast<int>(ErrorKind::Interrupted);
@@ -222,7 +236,9 @@ class Driver {
   PvdCollection pvd_;
 };
 
-int thread_count(int requested) { return requested > 0 ? requested : tbb::info::default_concurrency(); }
+int thread_count(int requested) {
+  return requested > 0 ? requested : tbb::info::default_concurrency();
+}
 
 /// Keeps only what belongs to frames ≤ frame: stats lines, frame files, material meshes,
 /// checkpoints, and the manifest's frame table.
@@ -245,8 +261,10 @@ void truncate_after(const RunFolder& folder, int frame, nlohmann::ordered_json& 
     for (const auto& e : fs::directory_iterator(dir)) {
       const std::string name = e.path().filename().string();
       std::smatch m;
-      if (std::regex_match(name, m, numbered) && std::stoi(m[1].str()) > frame) fs::remove(e.path());
-      else if (name.size() > 4 && name.substr(name.size() - 4) == ".tmp") fs::remove(e.path());
+      if (std::regex_match(name, m, numbered) && std::stoi(m[1].str()) > frame)
+        fs::remove(e.path());
+      else if (name.size() > 4 && name.substr(name.size() - 4) == ".tmp")
+        fs::remove(e.path());
     }
   }
   nlohmann::ordered_json rows = nlohmann::ordered_json::array();
@@ -262,7 +280,8 @@ RunOutcome run_scene(const RunRequest& req) {
   std::vector<std::string> overrides = req.overrides;
   if (req.frames) overrides.push_back("time.frames=" + std::to_string(*req.frames));
   if (req.seed) overrides.push_back("seed=" + std::to_string(*req.seed));
-  if (req.checkpoint_every) overrides.push_back("output.checkpoint_every=" + std::to_string(*req.checkpoint_every));
+  if (req.checkpoint_every)
+    overrides.push_back("output.checkpoint_every=" + std::to_string(*req.checkpoint_every));
   Scene scene = load_scene(req.scene_path, overrides);
   const fs::path out = req.out ? *req.out : fs::path("out") / scene.name;
   const int threads = thread_count(req.threads);
@@ -274,7 +293,7 @@ RunOutcome run_scene(const RunRequest& req) {
 
   const RunFolder folder = RunFolder::create(out, req.force);
   write_file_atomic(folder.root() / "scene.resolved.json", resolved_text);
-  auto log = make_logger(folder, true);
+  auto log = make_logger(folder, true, req.verbosity);
   log->info("lamina {} ({}) scene '{}' → {}", version(), git_hash(), scene.name, out.string());
   log->info("{} triangles, {} vertices, {} layers, {} nodes; {} threads", sim.mesh().num_faces(),
             sim.mesh().num_vertices(), sim.layers().size(), sim.model().num_nodes(), threads);
@@ -298,7 +317,8 @@ RunOutcome run_scene(const RunRequest& req) {
 
   Driver driver(sim, folder, manifest, scene_hash, log);
   driver.write_frame(true);
-  return driver.drive(req.progress, req.interrupt);
+  return driver.drive(req.verbosity == Verbosity::Quiet ? ProgressMode::None : req.progress,
+                      req.interrupt);
 }
 
 RunOutcome resume_run(const ResumeRequest& req) {
@@ -336,33 +356,37 @@ RunOutcome resume_run(const ResumeRequest& req) {
     }
   }
   if (!ckpt)
-    throw Error(ErrorKind::Io, folder.root().string(),
-                "no valid checkpoint to resume from" + std::string(skipped.empty() ? "" : "; skipped: ") +
-                    [&] {
-                      std::string s;
-                      for (const auto& k : skipped) s += (s.empty() ? "" : ", ") + k;
-                      return s;
-                    }());
+    throw Error(
+        ErrorKind::Io, folder.root().string(),
+        "no valid checkpoint to resume from" + std::string(skipped.empty() ? "" : "; skipped: ") +
+            [&] {
+              std::string s;
+              for (const auto& k : skipped) s += (s.empty() ? "" : ", ") + k;
+              return s;
+            }());
   if (ckpt->frame >= scene.time.frames)
     throw Error(ErrorKind::Usage, folder.root().string(),
-                "the newest checkpoint is at frame " + std::to_string(ckpt->frame) + ", already at the run's " +
-                    std::to_string(scene.time.frames) + " frames; pass --frames N with N larger");
+                "the newest checkpoint is at frame " + std::to_string(ckpt->frame) +
+                    ", already at the run's " + std::to_string(scene.time.frames) +
+                    " frames; pass --frames N with N larger");
 
   const int threads = thread_count(req.threads);
   tbb::global_control threads_control(tbb::global_control::max_allowed_parallelism,
                                       static_cast<std::size_t>(threads));
   Simulation sim(scene, *ckpt);
-  auto log = make_logger(folder, false);
+  auto log = make_logger(folder, false, req.verbosity);
   for (const auto& k : skipped) log->warn("skipped checkpoint {}", k);
   log->info("resuming at frame {} of {} ({} threads)", ckpt->frame, scene.time.frames, threads);
   truncate_after(folder, ckpt->frame, manifest);
   manifest["frames_planned"] = scene.time.frames;
-  manifest["resumed"].push_back({{"from_frame", ckpt->frame}, {"argv", req.argv}, {"threads", threads}});
+  manifest["resumed"].push_back(
+      {{"from_frame", ckpt->frame}, {"argv", req.argv}, {"threads", threads}});
   // The resolved scene records the new frame count (its hash leaves time.frames out).
   write_file_atomic(resolved, scene_to_json(scene).dump(2) + "\n");
 
   Driver driver(sim, folder, manifest, scene_hash, log);
-  return driver.drive(req.progress, req.interrupt);
+  return driver.drive(req.verbosity == Verbosity::Quiet ? ProgressMode::None : req.progress,
+                      req.interrupt);
 }
 
 }  // namespace lamina

@@ -11,6 +11,9 @@ namespace lamina {
 
 enum class ProgressMode { Auto, Bar, Plain, Json, None };
 
+/// How much of the log reaches stderr (log.txt always gets everything from info up).
+enum class Verbosity { Quiet, Normal, Verbose };
+
 struct RunRequest {
   std::filesystem::path scene_path;
   std::optional<std::filesystem::path> out;  ///< empty ⇒ out/<scene name>
@@ -21,7 +24,8 @@ struct RunRequest {
   int threads = 0;                           ///< 0 ⇒ all cores
   bool force = false;
   ProgressMode progress = ProgressMode::Auto;
-  std::vector<std::string> argv;             ///< recorded in the manifest
+  Verbosity verbosity = Verbosity::Normal;
+  std::vector<std::string> argv;                 ///< recorded in the manifest
   const std::atomic<bool>* interrupt = nullptr;  ///< set by a signal handler: stop after the frame
 };
 
@@ -43,6 +47,7 @@ struct ResumeRequest {
   std::optional<int> frames;  ///< new frame count (default: the run's)
   int threads = 0;
   ProgressMode progress = ProgressMode::Auto;
+  Verbosity verbosity = Verbosity::Normal;
   std::vector<std::string> argv;
   const std::atomic<bool>* interrupt = nullptr;
 };

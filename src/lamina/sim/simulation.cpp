@@ -18,6 +18,12 @@ namespace lamina {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+/// A solve that stops at the iteration cap with a relative residual above this fails the run.
+constexpr double kUnconvergedFailure = 1e-2;
+/// A triangle squeezed below this fraction of its rest size along some direction (after
+/// strain limiting) has collapsed: the run stops rather than continue with a degenerate mesh.
+constexpr double kCollapsedStretch = 1e-3;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -34,7 +40,8 @@ StrainLimitOptions limit_options(const Scene& s) {
 }
 
 std::string node_where(int frame, int substep, const char* stage) {
-  return "frame " + std::to_string(frame) + ", substep " + std::to_string(substep) + ", stage " + stage;
+  return "frame " + std::to_string(frame) + ", substep " + std::to_string(substep) + ", stage " +
+         stage;
 }
 
 }  // namespace
@@ -96,7 +103,8 @@ Simulation::Simulation(Scene scene, const CheckpointData* from)
 
   // Obstacles: shapes in their t = 0 frame, then posed at t = 0.
   double thickness = 0.0;
-  for (int l = 0; l < model_.num_layers(); ++l) thickness += model_.materials[static_cast<std::size_t>(l)].elastic.thickness;
+  for (int l = 0; l < model_.num_layers(); ++l)
+    thickness += model_.materials[static_cast<std::size_t>(l)].elastic.thickness;
   thickness += scene_.sheet.layer_gap * (model_.num_layers() - 1);
   // Contact keeps nodes a little off the surface so the rendered sheet does not z-fight.
   contact_margin_ = std::max(5e-4, 2.0 * thickness);
@@ -155,7 +163,8 @@ void Simulation::restore(const CheckpointData& c) {
   if (c.obstacles.size() != obstacles_.size()) mismatch("obstacle count");
   state_.x = c.x;
   state_.v = c.v;
-  for (std::size_t k = 0; k < model_.springs.size(); ++k) model_.springs[k].alive = c.springs_alive[k] != 0;
+  for (std::size_t k = 0; k < model_.springs.size(); ++k)
+    model_.springs[k].alive = c.springs_alive[k] != 0;
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
     obstacles_[k].pose.rotation = c.obstacles[k].rotation;
     obstacles_[k].pose.translation = c.obstacles[k].translation;
@@ -180,7 +189,8 @@ CheckpointData Simulation::checkpoint(const std::string& scene_hash) const {
   c.x = state_.x;
   c.v = state_.v;
   for (const Spring& s : model_.springs) c.springs_alive.push_back(s.alive ? 1 : 0);
-  for (const ObstacleState& o : obstacles_) c.obstacles.push_back({o.pose.rotation, o.pose.translation, o.velocity});
+  for (const ObstacleState& o : obstacles_)
+    c.obstacles.push_back({o.pose.rotation, o.pose.translation, o.velocity});
   return c;
 }
 
@@ -204,11 +214,13 @@ void Simulation::resolve_handles() {
     HandleState hs;
     for (int n = 0; n < N; ++n) {
       const int layer = model_.node_layer[static_cast<std::size_t>(n)];
-      if (!spec.layers.empty() && std::find(spec.layers.begin(), spec.layers.end(), layer) == spec.layers.end())
+      if (!spec.layers.empty() &&
+          std::find(spec.layers.begin(), spec.layers.end(), layer) == spec.layers.end())
         continue;
       // A node held by an earlier handle stays with it.
       if (node_handle_[static_cast<std::size_t>(n)] >= 0) continue;
-      if (!spec.region.contains(mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(n)]))) continue;
+      if (!spec.region.contains(mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(n)])))
+        continue;
       hs.nodes.push_back(n);
       node_handle_[static_cast<std::size_t>(n)] = static_cast<int>(h);
       pinned_[static_cast<std::size_t>(n)] = 1;
@@ -217,8 +229,9 @@ void Simulation::resolve_handles() {
     for (std::size_t i = 0; i < hs.nodes.size(); ++i)
       hs.rest.row(static_cast<Eigen::Index>(i)) = rest_position(hs.nodes[i]).transpose();
     // The default pivot: the region's centre on the top layer at t = 0.
-    const Vec2 c = spec.region.kind == Region::Kind::Box ? Vec2(0.5 * (spec.region.box[0] + spec.region.box[1]))
-                                                         : spec.region.center;
+    const Vec2 c = spec.region.kind == Region::Kind::Box
+                       ? Vec2(0.5 * (spec.region.box[0] + spec.region.box[1]))
+                       : spec.region.center;
     hs.pivot = place(scene_.sheet.placement, c);
     handles_.push_back(std::move(hs));
   }
@@ -228,6 +241,24 @@ RigidPose Simulation::obstacle_pose(std::size_t k, double t) const {
   return pose_at(scene_.obstacles[k].keyframes, t, obstacle_reference_[k]);
 }
 
+void Simulation::fail_collapsed() const {
+  // Find the worst triangle to name it.
+  int worst = 0;
+  double smallest = 1e300;
+  for (int e = 0; e < static_cast<int>(model_.elements.size()); ++e) {
+    const MembraneElement& el = model_.elements[static_cast<std::size_t>(e)];
+    const double s = membrane_kinematics(state_.x.row(el.nodes[0]), state_.x.row(el.nodes[1]),
+                                         state_.x.row(el.nodes[2]), el.rest)
+                         .singular_values.y();
+    if (s < smallest) smallest = s, worst = e;
+  }
+  const MembraneElement& el = model_.elements[static_cast<std::size_t>(worst)];
+  throw Error(ErrorKind::Simulation, node_where(frame_ + 1, substep_count_, "strain limiting"),
+              "triangle " + std::to_string(el.face) + " of layer " + std::to_string(el.layer) +
+                  " collapsed (smallest stretch " + std::to_string(smallest) + ", bound " +
+                  std::to_string(kCollapsedStretch) + ")");
+}
+
 void Simulation::check_finite(const char* stage) const {
   const int N = model_.num_nodes();
   for (int n = 0; n < N; ++n) {
@@ -235,8 +266,9 @@ void Simulation::check_finite(const char* stage) const {
       const Vec2 uv = mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(n)]);
       throw Error(ErrorKind::Simulation, node_where(frame_ + 1, substep_count_, stage),
                   "non-finite state at node " + std::to_string(n) + " (layer " +
-                      std::to_string(model_.node_layer[static_cast<std::size_t>(n)]) + ", material point (" +
-                      std::to_string(uv.x()) + ", " + std::to_string(uv.y()) + "))");
+                      std::to_string(model_.node_layer[static_cast<std::size_t>(n)]) +
+                      ", material point (" + std::to_string(uv.x()) + ", " +
+                      std::to_string(uv.y()) + "))");
     }
   }
 }
@@ -251,7 +283,8 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
     const HandleState& hs = handles_[h];
     const RigidPose pose = pose_at(scene_.handles[h].keyframes, t1, hs.pivot);
     for (std::size_t i = 0; i < hs.nodes.size(); ++i)
-      target.row(hs.nodes[i]) = pose.apply(hs.rest.row(static_cast<Eigen::Index>(i)).transpose()).transpose();
+      target.row(hs.nodes[i]) =
+          pose.apply(hs.rest.row(static_cast<Eigen::Index>(i)).transpose()).transpose();
   }
 
   // Implicit membrane, springs, damping, gravity (and bending unless explicit).
@@ -266,10 +299,21 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
   const StepReport rep = integrator_->step(model_, state_, pinned_, target, so, reaction);
   stats.pcg_iterations += rep.pcg.iterations;
   if (rep.pcg.breakdown)
-    throw Error(ErrorKind::Simulation, node_where(frame_ + 1, substep_count_, "dynamics"),
-                "the velocity solve broke down (PCG met non-positive curvature; relative residual " +
-                    std::to_string(rep.pcg.relative_residual) + ")");
-  if (!rep.pcg.converged) ++stats.pcg_unconverged;
+    throw Error(
+        ErrorKind::Simulation, node_where(frame_ + 1, substep_count_, "dynamics"),
+        "the velocity solve broke down (PCG met non-positive curvature; relative residual " +
+            std::to_string(rep.pcg.relative_residual) + ")");
+  if (!rep.pcg.converged) {
+    // Stopping at the cap with a residual still of the order of the right-hand side means
+    // the step is meaningless, not merely inexact.
+    if (!(rep.pcg.relative_residual < kUnconvergedFailure))
+      throw Error(ErrorKind::Simulation, node_where(frame_ + 1, substep_count_, "dynamics"),
+                  "the velocity solve did not converge: relative residual " +
+                      std::to_string(rep.pcg.relative_residual) + " after " +
+                      std::to_string(rep.pcg.iterations) +
+                      " PCG iterations (solver.pcg_max_iterations)");
+    ++stats.pcg_unconverged;
+  }
   check_finite("dynamics");
   for (std::size_t h = 0; h < handles_.size(); ++h) {
     Vec3 f = Vec3::Zero();
@@ -284,8 +328,10 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
   }
 
   // Strain limiting of stretch, folds and springs.
-  const StrainLimitReport lim = limiter_->apply(model_, state_.x, state_.v, pinned_, limit_options(scene_), dt);
+  const StrainLimitReport lim =
+      limiter_->apply(model_, state_.x, state_.v, pinned_, limit_options(scene_), dt);
   stats.max_stretch = lim.max_stretch;
+  if (lim.min_stretch < kCollapsedStretch) fail_collapsed();
 
   // Obstacles move (dynamic ones under gravity), then push the sheet out; the sheet pushes back.
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
@@ -303,8 +349,9 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
       end = obstacle_pose(k, t1);
       vel = (end.apply(obstacle_reference_[k]) - start.apply(obstacle_reference_[k])) / dt;
     }
-    const ContactResult c = resolve_contacts(*ob.shape, start, end, vel, spec.friction, contact_margin_, dt,
-                                             x_start, state_.x, state_.v, model_.mass, pinned_);
+    const ContactResult c =
+        resolve_contacts(*ob.shape, start, end, vel, spec.friction, contact_margin_, dt, x_start,
+                         state_.x, state_.v, model_.mass, pinned_);
     stats.contacts += c.contacts;
     if (spec.dynamic) ob.velocity -= c.impulse / spec.mass;
     ob.pose = end;
@@ -314,7 +361,8 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
 
   // Springs stretched past the break ratio break for good.
   for (Spring& s : model_.springs) {
-    if (s.alive && (state_.x.row(s.a) - state_.x.row(s.b)).norm() > scene_.sheet.spring_break * s.rest_length)
+    if (s.alive &&
+        (state_.x.row(s.a) - state_.x.row(s.b)).norm() > scene_.sheet.spring_break * s.rest_length)
       s.alive = false;
   }
   ++substep_count_;
@@ -358,9 +406,10 @@ FrameStats Simulation::measure() const {
     s.fragments.push_back(count_fragments(mesh_, layers_[static_cast<std::size_t>(l)]));
   }
   for (const Spring& sp : model_.springs) s.springs_alive += sp.alive ? 1 : 0;
-  s.kinetic_energy = 0.5 * parallel_sum(model_.num_nodes(), [&](std::ptrdiff_t n) {
-    return model_.mass[static_cast<std::size_t>(n)] * state_.v.row(n).squaredNorm();
-  });
+  s.kinetic_energy =
+      0.5 * parallel_sum(model_.num_nodes(), [&](std::ptrdiff_t n) {
+        return model_.mass[static_cast<std::size_t>(n)] * state_.v.row(n).squaredNorm();
+      });
   s.elastic_energy = integrator_->elastic_energy(model_, state_.x);
   s.min_angle_deg = mesh_.min_angle_deg();
   s.max_stretch = StrainLimiter::stretch_range(model_, state_.x).y();
@@ -382,10 +431,11 @@ LayerFrame Simulation::layer_frame(int layer) const {
   fr.x = state_.x.middleRows(off, n);
   fr.v = state_.v.middleRows(off, n);
   fr.uv.resize(n, 2);
-  for (int i = 0; i < n; ++i) fr.uv.row(i) = mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(off + i)]);
+  for (int i = 0; i < n; ++i)
+    fr.uv.row(i) = mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(off + i)]);
   fr.faces = layers_[static_cast<std::size_t>(layer)].corner_node;
-  fr.stress = integrator_->element_stress().middleRows(static_cast<Eigen::Index>(layer) * mesh_.num_faces(),
-                                                       mesh_.num_faces());
+  fr.stress = integrator_->element_stress().middleRows(
+      static_cast<Eigen::Index>(layer) * mesh_.num_faces(), mesh_.num_faces());
   return fr;
 }
 

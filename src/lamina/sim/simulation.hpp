@@ -5,10 +5,10 @@
 #include <memory>
 #include <vector>
 
+#include "lamina/core/rng.hpp"
 #include "lamina/geometry/triangle_soup.hpp"
 #include "lamina/geometry/triangulation.hpp"
 #include "lamina/io/checkpoint.hpp"
-#include "lamina/core/rng.hpp"
 #include "lamina/io/ply.hpp"
 #include "lamina/mesh/layer_topology.hpp"
 #include "lamina/mesh/material_mesh.hpp"
@@ -31,8 +31,8 @@ struct HandleState {
 /// An obstacle's shape and motion.
 struct ObstacleState {
   std::shared_ptr<const ObstacleShape> shape;
-  RigidPose pose;                    ///< now
-  Vec3 velocity = Vec3::Zero();      ///< linear velocity of the reference point now
+  RigidPose pose;                ///< now
+  Vec3 velocity = Vec3::Zero();  ///< linear velocity of the reference point now
 };
 
 class Simulation {
@@ -80,11 +80,12 @@ class Simulation {
   void substep(double t0, double dt, FrameStats& stats);
   RigidPose obstacle_pose(std::size_t k, double t) const;
   void check_finite(const char* stage) const;
+  [[noreturn]] void fail_collapsed() const;
 
   Scene scene_;
   Triangulation triangulation_;
   std::vector<TopologyOp> topology_log_;  ///< every change, in order, for checkpoints
-  Rng rng_;                                ///< lamina's own random stream (seeded by the scene)
+  Rng rng_;                               ///< lamina's own random stream (seeded by the scene)
   MaterialMesh mesh_;
   std::vector<LayerTopology> layers_;
   SheetModel model_;
