@@ -20,6 +20,13 @@ std::atomic<bool> g_interrupted{false};
 
 extern "C" void on_signal(int) { g_interrupted.store(true); }
 
+/// SIGINT and SIGTERM ask the run to stop after the current frame.
+const std::atomic<bool>* watch_signals() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  return &g_interrupted;
+}
+
 int fail(const lamina::Error& e) {
   std::fprintf(stderr, "lamina: %s\n", e.what());
   return e.exit_code();
@@ -164,9 +171,7 @@ int main(int argc, char** argv) {
       if (checkpoint_every >= 0) req.checkpoint_every = checkpoint_every;
       req.progress = progress_mode(progress);
       req.argv.assign(argv, argv + argc);
-      req.interrupt = &g_interrupted;
-      std::signal(SIGINT, on_signal);
-      std::signal(SIGTERM, on_signal);
+      req.interrupt = watch_signals();
       return report(lamina::run_scene(req), quiet);
     }
     if (*resume) {
@@ -175,9 +180,7 @@ int main(int argc, char** argv) {
       if (resume_frames > 0) rreq.frames = resume_frames;
       rreq.progress = progress_mode(resume_progress);
       rreq.argv.assign(argv, argv + argc);
-      rreq.interrupt = &g_interrupted;
-      std::signal(SIGINT, on_signal);
-      std::signal(SIGTERM, on_signal);
+      rreq.interrupt = watch_signals();
       return report(lamina::resume_run(rreq), quiet);
     }
     if (*validate) {

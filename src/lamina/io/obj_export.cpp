@@ -1,20 +1,8 @@
 #include "lamina/io/obj_export.hpp"
 
-#include <cstdio>
+#include "lamina/core/append_format.hpp"
 
 namespace lamina {
-namespace {
-
-/// Appends printf-formatted text; every line of the OBJ fits the buffer.
-template <class... Args>
-void append(std::string& out, const char* fmt, Args... args) {
-  char buf[160];
-  const int n = std::snprintf(buf, sizeof buf, fmt, args...);
-  out.append(buf, static_cast<std::size_t>(n));
-}
-
-}  // namespace
-
 std::string encode_layer_obj(const LayerFrame& fr, const std::string& mtl_file,
                              const std::string& material_name, const Vec2& uv_min,
                              const Vec2& uv_size) {
@@ -26,20 +14,21 @@ std::string encode_layer_obj(const LayerFrame& fr, const std::string& mtl_file,
   out += "mtllib " + mtl_file + "\n";
   out.reserve(out.size() + static_cast<std::size_t>(n) * 64 + static_cast<std::size_t>(m) * 40);
   for (Eigen::Index i = 0; i < n; ++i)
-    append(out, "v %.9g %.9g %.9g\n", fr.x(i, 0), fr.x(i, 1), fr.x(i, 2));
+    append_format(out, "v %.9g %.9g %.9g\n", fr.x(i, 0), fr.x(i, 1), fr.x(i, 2));
   for (Eigen::Index i = 0; i < n; ++i)
-    append(out, "vt %.9g %.9g\n", (fr.uv(i, 0) - uv_min.x()) / su, (fr.uv(i, 1) - uv_min.y()) / sv);
+    append_format(out, "vt %.9g %.9g\n", (fr.uv(i, 0) - uv_min.x()) / su,
+                  (fr.uv(i, 1) - uv_min.y()) / sv);
   out += "usemtl " + material_name + "\n";
   for (Eigen::Index f = 0; f < m; ++f) {
     const int a = fr.faces(f, 0) + 1, b = fr.faces(f, 1) + 1, c = fr.faces(f, 2) + 1;
-    append(out, "f %d/%d %d/%d %d/%d\n", a, a, b, b, c, c);
+    append_format(out, "f %d/%d %d/%d %d/%d\n", a, a, b, b, c, c);
   }
   return out;
 }
 
 std::string encode_layer_mtl(const std::string& material_name, const Vec3& rgb) {
   std::string out = "# lamina layer material\nnewmtl " + material_name + "\n";
-  append(out, "Ka 0 0 0\nKd %.9g %.9g %.9g\nKs 0 0 0\n", rgb.x(), rgb.y(), rgb.z());
+  append_format(out, "Ka 0 0 0\nKd %.9g %.9g %.9g\nKs 0 0 0\n", rgb.x(), rgb.y(), rgb.z());
   out += "d 1\nillum 1\n";
   return out;
 }

@@ -2,17 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+
+#include "lamina/core/append_format.hpp"
 
 namespace lamina {
 namespace {
-
-template <class... Args>
-void append(std::string& out, const char* fmt, Args... args) {
-  char buf[160];
-  const int n = std::snprintf(buf, sizeof buf, fmt, args...);
-  out.append(buf, static_cast<std::size_t>(n));
-}
 
 void open_array(std::string& out, const char* type, const char* name, int components) {
   out += "        <DataArray type=\"";
@@ -23,7 +17,7 @@ void open_array(std::string& out, const char* type, const char* name, int compon
     out += name;
     out += "\"";
   }
-  append(out, " NumberOfComponents=\"%d\" format=\"ascii\">\n", components);
+  append_format(out, " NumberOfComponents=\"%d\" format=\"ascii\">\n", components);
 }
 
 void close_array(std::string& out) { out += "        </DataArray>\n"; }
@@ -34,7 +28,8 @@ void float_array(std::string& out, const char* name, const Rows& a) {
   open_array(out, "Float64", name, static_cast<int>(a.cols()));
   for (Eigen::Index i = 0; i < a.rows(); ++i) {
     out += "         ";
-    for (Eigen::Index k = 0; k < a.cols(); ++k) append(out, " %.9g", static_cast<double>(a(i, k)));
+    for (Eigen::Index k = 0; k < a.cols(); ++k)
+      append_format(out, " %.9g", static_cast<double>(a(i, k)));
     out += "\n";
   }
   close_array(out);
@@ -57,13 +52,13 @@ std::string encode_layer_vtu(const LayerFrame& fr, int layer, double time) {
       "header_type=\"UInt64\">\n"
       "  <UnstructuredGrid>\n"
       "    <FieldData>\n";
-  append(out,
-         "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
-         "format=\"ascii\"> %.9g </DataArray>\n",
-         time);
+  append_format(out,
+                "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
+                "format=\"ascii\"> %.9g </DataArray>\n",
+                time);
   out += "    </FieldData>\n";
-  append(out, "    <Piece NumberOfPoints=\"%lld\" NumberOfCells=\"%lld\">\n",
-         static_cast<long long>(n), static_cast<long long>(m));
+  append_format(out, "    <Piece NumberOfPoints=\"%lld\" NumberOfCells=\"%lld\">\n",
+                static_cast<long long>(n), static_cast<long long>(m));
 
   // Per-node fields.
   out += "      <PointData Vectors=\"velocity\">\n";
@@ -79,7 +74,7 @@ std::string encode_layer_vtu(const LayerFrame& fr, int layer, double time) {
   float_array(out, "stress", fr.stress);
   float_array(out, "von_mises", von_mises);
   open_array(out, "Int32", "layer", 1);
-  for (Eigen::Index f = 0; f < m; ++f) append(out, "          %d\n", layer);
+  for (Eigen::Index f = 0; f < m; ++f) append_format(out, "          %d\n", layer);
   close_array(out);
   out += "      </CellData>\n";
 
@@ -89,10 +84,10 @@ std::string encode_layer_vtu(const LayerFrame& fr, int layer, double time) {
   out += "      </Points>\n      <Cells>\n";
   open_array(out, "Int64", "connectivity", 1);
   for (Eigen::Index f = 0; f < m; ++f)
-    append(out, "          %d %d %d\n", fr.faces(f, 0), fr.faces(f, 1), fr.faces(f, 2));
+    append_format(out, "          %d %d %d\n", fr.faces(f, 0), fr.faces(f, 1), fr.faces(f, 2));
   close_array(out);
   open_array(out, "Int64", "offsets", 1);
-  for (Eigen::Index f = 0; f < m; ++f) append(out, "          %lld\n", 3LL * (f + 1));
+  for (Eigen::Index f = 0; f < m; ++f) append_format(out, "          %lld\n", 3LL * (f + 1));
   close_array(out);
   open_array(out, "UInt8", "types", 1);
   for (Eigen::Index f = 0; f < m; ++f) out += "          5\n";
