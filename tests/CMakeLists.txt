@@ -54,3 +54,8 @@ foreach(t test_app test_app_slow test_render test_io)
     add_dependencies(${t} lamina_cli)
   endif()
 endforeach()
+
+# libFuzzer on the scene parser for a bounded time. The script builds the fuzzer with clang
+# (the suite itself may use g++), so the timeout covers a build from scratch as well.
+add_test(NAME fuzz.scene_parser COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz-scene 30)
+set_tests_properties(fuzz.scene_parser PROPERTIES LABELS slow TIMEOUT 900)

@@ -45,7 +45,11 @@ std::string describe_value(const json& value) {
       return format_number(value.get<double>());
     default: {
       std::string s = value.dump();
-      return s.size() <= 60 ? s : s.substr(0, 57) + "...";
+      if (s.size() <= 60) return s;
+      // Cut before a UTF-8 continuation byte, never inside a character.
+      std::size_t cut = 57;
+      while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;
+      return s.substr(0, cut) + "...";
     }
   }
 }

@@ -32,15 +32,15 @@ struct Anisotropy {
 
 struct Material {
   std::string name;
-  double density = 800.0;           ///< kg/m³
-  double youngs_modulus = 1.75e6;   ///< Pa (Table 1: graphics values)
+  double density = 800.0;          ///< kg/m³
+  double youngs_modulus = 1.75e6;  ///< Pa (Table 1: graphics values)
   double poisson_ratio = 0.18;
-  double thickness = 0.25e-3;       ///< m
-  double rayleigh_alpha = 0.45;     ///< 1/s, mass-proportional damping
-  double rayleigh_beta = 0.002;     ///< s, stiffness-proportional damping (see docs/dynamics.md)
-  double air_drag = 0.999;          ///< γ: velocities are multiplied by it every substep
+  double thickness = 0.25e-3;    ///< m
+  double rayleigh_alpha = 0.45;  ///< 1/s, mass-proportional damping
+  double rayleigh_beta = 0.002;  ///< s, stiffness-proportional damping (see docs/dynamics.md)
+  double air_drag = 0.999;       ///< γ: velocities are multiplied by it every substep
   std::optional<double> bending_stiffness;  ///< k_b in N·m; empty = "auto" from E, ν, d
-  double toughness = 10.0;          ///< N, threshold on the separation tensor's eigenvalue
+  double toughness = 10.0;                  ///< N, threshold on the separation tensor's eigenvalue
   Texture toughness_texture;
   Anisotropy anisotropy;
 };
@@ -56,23 +56,23 @@ struct Placement {
 };
 
 struct Sheet {
-  std::vector<Vec2> outline;               ///< CCW simple polygon (size [w,h] ⇒ [0,w]×[0,h])
-  std::vector<std::vector<Vec2>> holes;    ///< simple polygons inside the outline
+  std::vector<Vec2> outline;                 ///< CCW simple polygon (size [w,h] ⇒ [0,w]×[0,h])
+  std::vector<std::vector<Vec2>> holes;      ///< simple polygons inside the outline
   std::vector<std::array<Vec2, 2>> notches;  ///< pre-cut segments, cut in every layer
   Placement placement;
-  std::vector<Layer> layers;               ///< layer 0 on top
-  double layer_gap = 0.15e-3;              ///< Δ, m
-  double spring_stiffness = 2e4;           ///< k, N/m
-  double spring_break = 1.2;               ///< stretch ratio that breaks a spring
-  Vec2 spring_limit{0.8, 1.2};             ///< stretch ratios springs are limited to
+  std::vector<Layer> layers;      ///< layer 0 on top
+  double layer_gap = 0.15e-3;     ///< Δ, m
+  double spring_stiffness = 2e4;  ///< k, N/m
+  double spring_break = 1.2;      ///< stretch ratio that breaks a spring
+  Vec2 spring_limit{0.8, 1.2};    ///< stretch ratios springs are limited to
 };
 
 struct MeshOptions {
-  double max_edge = 0.04;     ///< m, the coarsest edge (and the uniform size of the first mesh)
-  double min_edge = 0.01;     ///< m, h_min near cracks; the uniform size when not adaptive
+  double max_edge = 0.04;  ///< m, the coarsest edge (and the uniform size of the first mesh)
+  double min_edge = 0.01;  ///< m, h_min near cracks; the uniform size when not adaptive
   bool adaptive = true;
   double refine_fraction = 0.5;
-  double gradation = 0.5;     ///< dh/ds: how fast the size grows away from a crack tip
+  double gradation = 0.5;  ///< dh/ds: how fast the size grows away from a crack tip
   double min_angle_deg = 20.7;
 };
 
@@ -88,10 +88,10 @@ struct FractureOptions {
 struct SolverOptions {
   enum class Bending { Implicit, Explicit };
   Bending bending = Bending::Implicit;
-  double pcg_tolerance = 1e-6;     ///< relative residual of the velocity solve
+  double pcg_tolerance = 1e-6;  ///< relative residual of the velocity solve
   int pcg_max_iterations = 2000;
-  Vec2 strain_limit{0.9, 1.1};     ///< in-plane singular values are clamped to this range
-  double bend_limit_deg = 150.0;   ///< hinges may not fold past this dihedral angle
+  Vec2 strain_limit{0.9, 1.1};       ///< in-plane singular values are clamped to this range
+  double bend_limit_deg = 150.0;     ///< hinges may not fold past this dihedral angle
   int strain_limit_iterations = 16;  ///< sweeps at most; they stop when nothing moves
 };
 
@@ -119,7 +119,8 @@ struct Region {
   double radius = 0.0;
   bool contains(const Vec2& p) const {
     if (kind == Kind::Box)
-      return p.x() >= box[0].x() && p.x() <= box[1].x() && p.y() >= box[0].y() && p.y() <= box[1].y();
+      return p.x() >= box[0].x() && p.x() <= box[1].x() && p.y() >= box[0].y() &&
+             p.y() <= box[1].y();
     return (p - center).squaredNorm() <= radius * radius;
   }
 };
@@ -140,9 +141,9 @@ struct Obstacle {
   Vec3 size{0.1, 0.1, 0.1};    ///< box: full extents
   std::string path;            ///< mesh: absolute OBJ path once resolved
   bool dynamic = false;
-  double mass = 1.0;           ///< kg, dynamic only
-  Vec3 velocity{0.0, 0.0, 0.0};  ///< m/s, initial, dynamic only
-  double friction = 0.3;       ///< Coulomb coefficient
+  double mass = 1.0;                ///< kg, dynamic only
+  Vec3 velocity{0.0, 0.0, 0.0};     ///< m/s, initial, dynamic only
+  double friction = 0.3;            ///< Coulomb coefficient
   std::vector<Keyframe> keyframes;  ///< kinematic motion (not with dynamic)
 };
 

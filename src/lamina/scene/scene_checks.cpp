@@ -153,9 +153,16 @@ void check_obstacles(Scene& scene, const Context& ctx) {
     if (o.type == Obstacle::Type::Mesh && o.path.empty())
       ctx.fail(p, "missing key \"path\" (a mesh obstacle needs an OBJ file)");
     if (o.type == Obstacle::Type::Plane) {
-      const double n = o.normal.norm();
+      double n = o.normal.norm();
+      if (!std::isfinite(n)) {
+        // Components so large that their squares overflow: scale them down first.
+        o.normal /= o.normal.cwiseAbs().maxCoeff();
+        n = o.normal.norm();
+      }
       if (!(n > 1e-12)) ctx.fail(p + "/normal", "got a zero normal, expected a non-zero vector");
-      o.normal /= n;
+      // A normal that is unit up to rounding is kept as given: normalising it again could
+      // move it by an ulp, and the written scene would not read back to the same bits.
+      if (std::abs(n - 1.0) > 1e-12) o.normal /= n;
     }
     check_keyframes(o.keyframes, p + "/keyframes", ctx);
   }

@@ -1,6 +1,7 @@
 #include "lamina/scene/scene_fields.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <set>
 
@@ -27,7 +28,7 @@ Codec<Vec3> color() {
     int used = 0;
     const bool hex =
         s.size() == 7 && s[0] == '#' &&
-        std::all_of(s.begin() + 1, s.end(), [](char ch) { return std::isxdigit(ch); }) &&
+        std::all_of(s.begin() + 1, s.end(), [](unsigned char ch) { return std::isxdigit(ch); }) &&
         std::sscanf(s.c_str(), "#%2x%2x%2x%n", &r, &g, &b, &used) == 3 && used == 7;
     if (!hex)
       ctx.fail(p, "got " + describe_value(v) + ", expected [r, g, b] in 0..1 or \"#rrggbb\"");
