@@ -3,6 +3,15 @@ BUILD   := build/release
 JOBS    ?= 2
 LAMINA  := $(BUILD)/lamina
 
+# `make check` builds the Debug+ASan/UBSan preset (build/debug) and runs its fast tests;
+# CHECK_TARGETS and CHECK_FILTER (ctest -R/-E) narrow it.
+CHECK_TARGETS ?= all
+CHECK_FILTER  ?=
+# Not yet part of `make test`: the whole Debug+ASan build is 17 CPU-minutes and its fast
+# tests run over 30 minutes on 2 cores. A subset that fits:
+#   make check CHECK_TARGETS="test_mesh test_geometry test_physics" \
+#              CHECK_FILTER="-R '^(mesh|geometry|physics)\.' -E '^physics\.Amg\.'"
+
 .PHONY: run test build bench deps configure check clean
 
 deps:
@@ -23,6 +32,11 @@ run: build
 # The whole test suite (the command CI runs).
 test: build
 	cd $(BUILD) && ctest -j $(JOBS) --output-on-failure --timeout 600
+
+check: deps
+	@cmake --preset debug >/dev/null
+	@cmake --build --preset debug -j $(JOBS) --target $(CHECK_TARGETS)
+	ctest --preset debug -j $(JOBS) --timeout 600 $(CHECK_FILTER)
 
 bench: build
 	$(BUILD)/bench/lamina_bench
