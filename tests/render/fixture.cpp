@@ -181,4 +181,14 @@ std::string compare_with_golden(const render::Image& image, const std::string& n
   return msg.str();
 }
 
+int pixels_near(const render::Image& img, const Eigen::Vector3f& c, int tol) {
+  int n = 0;
+  const int r = render::linear_to_srgb8(c[0]), g = render::linear_to_srgb8(c[1]),
+            b = render::linear_to_srgb8(c[2]);
+  for (std::size_t i = 0; i < img.rgb.size(); i += 3)
+    n += std::abs(img.rgb[i] - r) <= tol && std::abs(img.rgb[i + 1] - g) <= tol &&
+         std::abs(img.rgb[i + 2] - b) <= tol;
+  return n;
+}
+
 }  // namespace lamina::test

@@ -35,4 +35,7 @@ std::filesystem::path write_fixture_run(const std::string& name, bool with_stats
 /// the test output for inspection. Returns a message, empty on success.
 std::string compare_with_golden(const render::Image& image, const std::string& name);
 
+/// Pixels of `img` whose colour is within `tol` levels of sRGB(c) in every channel.
+int pixels_near(const render::Image& img, const Eigen::Vector3f& c, int tol);
+
 }  // namespace lamina::test

@@ -14,15 +14,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int pixels_near(const Image& img, const Color& c, int tol) {
-  int n = 0;
-  const int r = linear_to_srgb8(c[0]), g = linear_to_srgb8(c[1]), b = linear_to_srgb8(c[2]);
-  for (std::size_t i = 0; i < img.rgb.size(); i += 3)
-    n += std::abs(img.rgb[i] - r) <= tol && std::abs(img.rgb[i + 1] - g) <= tol &&
-         std::abs(img.rgb[i + 2] - b) <= tol;
-  return n;
-}
-
 TEST(MaterialView, NotchAndTwoLayerCutShowBothLayerColours) {
   const MaterialMesh mesh = test::fixture_material(true);
   MaterialViewInput in;
@@ -32,15 +23,15 @@ TEST(MaterialView, NotchAndTwoLayerCutShowBothLayerColours) {
   const Image img = material_view(in, 320, 240).rasterize();
   // The notch is cut in both layers; layer 0 is cracked over three more edges, layer 1
   // over one, so with the cracks both colours show more, layer 0 the most.
-  const int c0 = pixels_near(img, test::kLayer0Color, 12);
-  const int c1 = pixels_near(img, test::layer1_color(), 12);
-  EXPECT_GT(pixels_near(img, notch_color(), 12), 10);
+  const int c0 = test::pixels_near(img, test::kLayer0Color, 12);
+  const int c1 = test::pixels_near(img, test::layer1_color(), 12);
+  EXPECT_GT(test::pixels_near(img, notch_color(), 12), 10);
 
   const MaterialMesh notch_only = test::fixture_material(false);
   in.mesh = &notch_only;
   const Image before = material_view(in, 320, 240).rasterize();
-  const int b0 = pixels_near(before, test::kLayer0Color, 12);
-  const int b1 = pixels_near(before, test::layer1_color(), 12);
+  const int b0 = test::pixels_near(before, test::kLayer0Color, 12);
+  const int b1 = test::pixels_near(before, test::layer1_color(), 12);
   EXPECT_GT(b0, 10) << "the notch shows layer 0's colour";
   EXPECT_GT(b1, 10) << "the notch shows layer 1's colour";
   EXPECT_GT(c1, b1 + 20);

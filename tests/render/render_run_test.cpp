@@ -23,16 +23,6 @@ RenderOptions small() {
   return o;
 }
 
-/// Pixels whose colour is within `tol` levels of sRGB(c).
-int pixels_near(const Image& img, const Color& c, int tol) {
-  int n = 0;
-  const int r = linear_to_srgb8(c[0]), g = linear_to_srgb8(c[1]), b = linear_to_srgb8(c[2]);
-  for (std::size_t i = 0; i < img.rgb.size(); i += 3)
-    n += std::abs(img.rgb[i] - r) <= tol && std::abs(img.rgb[i + 1] - g) <= tol &&
-         std::abs(img.rgb[i + 2] - b) <= tol;
-  return n;
-}
-
 TEST(RenderRun, FoldedTwoLayerSheetWithSphereMatchesGolden) {
   const auto dir = test::write_fixture_run("render_golden");
   std::ostringstream progress;
@@ -56,7 +46,7 @@ TEST(RenderRun, CutEdgesAreHighlighted) {
   const Image f1 = read_png(dir / "render" / "frame_00001.png");
   const Image f2 = read_png(dir / "render" / "frame_00002.png");
   const Color highlight = srgb8(230, 40, 20);
-  EXPECT_GT(pixels_near(f2, highlight, 40), pixels_near(f1, highlight, 40) + 10);
+  EXPECT_GT(test::pixels_near(f2, highlight, 40), test::pixels_near(f1, highlight, 40) + 10);
 }
 
 TEST(RenderRun, WireframeDrawsEdgesOverTheFaces) {

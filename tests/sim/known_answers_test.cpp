@@ -37,7 +37,7 @@ TEST(KnownAnswers, UniaxialStretchForceOfStripWithFreeSides) {
   EXPECT_LT(std::abs(st.handle_forces[1].z()), 0.01 * expected);
 }
 
-TEST(KnownAnswers, SheetAtRestWithoutLoadsStaysExactlyAtRest) {
+TEST(KnownAnswers, SheetAtRestWithoutLoadsStaysAtRest) {
   const Scene scene = test::scene_from(R"({
     "version": 1, "gravity": [0, 0, 0], "time": { "frames": 5 },
     "materials": { "paper": {} }, "sheet": { "size": [0.3, 0.2] }, "mesh": { "max_edge": 0.03 }
