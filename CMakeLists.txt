@@ -25,8 +25,12 @@ find_package(CGAL REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 if(LAMINA_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # -O1: what AddressSanitizer recommends, and Eigen at -O0 runs 20-50x slower, which keeps
+  # the solver tests out of CI's time. Debug still keeps assertions (no NDEBUG) and -g.
+  # -fno-sanitize-recover: undefined behaviour aborts the test instead of printing and passing.
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
 endif()
 
 # The git hash goes into every manifest.json; computed at configure time.

@@ -3,14 +3,12 @@ BUILD   := build/release
 JOBS    ?= 2
 LAMINA  := $(BUILD)/lamina
 
-# `make check` builds the Debug+ASan/UBSan preset (build/debug) and runs its fast tests;
-# CHECK_TARGETS and CHECK_FILTER (ctest -R/-E) narrow it.
+# `make check` builds the Debug+ASan/UBSan preset (build/debug, -O1) and runs every test
+# labelled fast under it; .ci/run calls it after `make test`. On this 2-core machine the
+# build takes about 12 min and the tests 6 min. CHECK_TARGETS and CHECK_FILTER (ctest -R/-E)
+# narrow it, e.g. make check CHECK_TARGETS=test_mesh CHECK_FILTER="-R '^mesh\.'"
 CHECK_TARGETS ?= all
 CHECK_FILTER  ?=
-# Not yet part of `make test`: the whole Debug+ASan build is 17 CPU-minutes and its fast
-# tests run over 30 minutes on 2 cores. A subset that fits:
-#   make check CHECK_TARGETS="test_mesh test_geometry test_physics" \
-#              CHECK_FILTER="-R '^(mesh|geometry|physics)\.' -E '^physics\.Amg\.'"
 
 .PHONY: run test build bench deps configure check clean
 

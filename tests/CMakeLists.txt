@@ -59,3 +59,18 @@ endforeach()
 # (the suite itself may use g++), so the timeout covers a build from scratch as well.
 add_test(NAME fuzz.scene_parser COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz-scene 30)
 set_tests_properties(fuzz.scene_parser PROPERTIES LABELS slow TIMEOUT 900)
+
+# In the sanitizer build: a memory error and an undefined behaviour must each stop a program
+# with a report (never print and carry on), and a clean run must still pass.
+if(LAMINA_SANITIZE)
+  add_executable(sanitizer_tripwire ${CMAKE_CURRENT_SOURCE_DIR}/sanitizer/tripwire.cpp)
+  add_test(NAME sanitizer.HeapOverflowIsReportedAndFatal COMMAND sanitizer_tripwire heap)
+  set_tests_properties(sanitizer.HeapOverflowIsReportedAndFatal PROPERTIES LABELS fast
+    PASS_REGULAR_EXPRESSION "AddressSanitizer: heap-buffer-overflow" FAIL_REGULAR_EXPRESSION "survived")
+  add_test(NAME sanitizer.SignedOverflowIsReportedAndFatal COMMAND sanitizer_tripwire overflow)
+  set_tests_properties(sanitizer.SignedOverflowIsReportedAndFatal PROPERTIES LABELS fast
+    PASS_REGULAR_EXPRESSION "runtime error: signed integer overflow" FAIL_REGULAR_EXPRESSION "survived")
+  add_test(NAME sanitizer.CleanProgramPasses COMMAND sanitizer_tripwire none)
+  set_tests_properties(sanitizer.CleanProgramPasses PROPERTIES LABELS fast
+    PASS_REGULAR_EXPRESSION "^survived")
+endif()

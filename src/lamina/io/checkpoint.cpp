@@ -10,6 +10,12 @@ namespace {
 
 constexpr char kMagic[8] = {'L', 'A', 'M', 'I', 'N', 'A', 'C', 'K'};
 
+/// memcpy for arrays that may be empty: an empty std::vector or Eigen matrix may hold a null
+/// pointer, and memcpy's arguments must never be null, even for zero bytes.
+void copy_bytes(void* to, const void* from, std::size_t bytes) {
+  if (bytes > 0) std::memcpy(to, from, bytes);
+}
+
 class Writer {
  public:
   template <class T>
@@ -53,7 +59,7 @@ class Reader {
     const auto n = pod<std::uint64_t>();
     if (n > (end_ - pos_) / sizeof(T)) fail("array longer than the file");
     std::vector<T> v(n);
-    std::memcpy(v.data(), b_.data() + pos_, n * sizeof(T));
+    copy_bytes(v.data(), b_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
     return v;
   }
@@ -64,7 +70,7 @@ class Reader {
     M m;
     if (d.size() != static_cast<std::size_t>(m.size()))
       fail("fixed-size array has the wrong length");
-    std::memcpy(m.data(), d.data(), d.size() * sizeof(double));
+    copy_bytes(m.data(), d.data(), d.size() * sizeof(double));
     return m;
   }
   [[noreturn]] void fail(const std::string& what) const {
@@ -92,9 +98,12 @@ M get_points(Reader& r, int cols) {
   const auto rows = r.pod<std::int64_t>();
   if (r.pod<std::int32_t>() != cols) r.fail("array has the wrong width");
   const std::vector<double> d = r.raw<double>();
-  if (static_cast<std::int64_t>(d.size()) != rows * cols) r.fail("array size mismatch");
+  // Compared by division so that a hostile row count cannot overflow the product.
+  if (rows < 0 || d.size() % static_cast<std::size_t>(cols) != 0 ||
+      d.size() / static_cast<std::size_t>(cols) != static_cast<std::uint64_t>(rows))
+    r.fail("array size mismatch");
   M m(rows, cols);
-  std::memcpy(m.data(), d.data(), d.size() * sizeof(double));
+  copy_bytes(m.data(), d.data(), d.size() * sizeof(double));
   return m;
 }
 
@@ -206,9 +215,10 @@ CheckpointData decode_checkpoint(const std::string& bytes, const std::string& wh
   c.mesh.X = get_points<Points2>(r, 2);
   const auto faces = r.pod<std::int64_t>();
   const std::vector<int> F = r.raw<int>();
-  if (static_cast<std::int64_t>(F.size()) != 3 * faces) r.fail("face array size mismatch");
+  if (faces < 0 || F.size() % 3 != 0 || F.size() / 3 != static_cast<std::uint64_t>(faces))
+    r.fail("face array size mismatch");
   c.mesh.F.resize(faces, 3);
-  std::memcpy(c.mesh.F.data(), F.data(), F.size() * sizeof(int));
+  copy_bytes(c.mesh.F.data(), F.data(), F.size() * sizeof(int));
   c.mesh.vertex_id = r.raw<std::int64_t>();
   const auto edges = r.pod<std::uint64_t>();
   for (std::uint64_t k = 0; k < edges; ++k) {
