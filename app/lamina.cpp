@@ -1,5 +1,6 @@
 // The lamina command line: parses arguments, calls the library, maps errors to exit codes
 // (DESIGN §6.1). Everything else lives in the library.
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
@@ -192,9 +193,12 @@ int main(int argc, char** argv) {
       if (!render_mp4.empty()) ropt.mp4 = render_mp4;
       if (!render_frames.empty()) ropt.frames = lamina::render::parse_frame_range(render_frames);
       if (!render_camera.empty()) ropt.camera = lamina::render::parse_camera(render_camera);
-      const auto summary = lamina::render::render_run(render_path, ropt, std::cerr);
-      for (const auto& w : summary.warnings)
-        std::fprintf(stderr, "lamina: warning: %s\n", w.c_str());
+      // Progress and warnings share stderr (render_run prints each warning once); -q
+      // silences both.
+      ropt.redraw_progress = ::isatty(2) != 0;
+      std::ostream discard(nullptr);  // no buffer: everything written is dropped
+      std::ostream& progress_out = quiet ? discard : std::cerr;
+      lamina::render::render_run(render_path, ropt, progress_out);
       return 0;
     }
     if (*info_cmd) return info(info_path);

@@ -156,6 +156,17 @@ TEST(Cli, QuietAndVerbose) {
   const auto v = test::run_command(base + " -v --progress none -o " + (dir / "v").string());
   EXPECT_EQ(v.exit_code, 0);
   EXPECT_NE(v.err.find("triangles"), std::string::npos) << v.err;
+
+  // render: stderr is a pipe here, so progress comes as plain lines (no carriage returns),
+  // and -q silences it.
+  const std::string render = bin() + " render " + (dir / "q").string() + " --width 64 --height 48";
+  const auto r = test::run_command(render);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.err.find("render: frames 2/2\n"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  const auto rq = test::run_command(render + " -q");
+  EXPECT_EQ(rq.exit_code, 0);
+  EXPECT_EQ(rq.err, "");
 }
 
 }  // namespace

@@ -38,6 +38,19 @@ TEST(RenderRun, FoldedTwoLayerSheetWithSphereMatchesGolden) {
   }
 }
 
+TEST(RenderRun, ProgressIsPlainLinesUnlessRedrawn) {
+  const auto dir = test::write_fixture_run("render_progress");
+  RenderOptions opt = small();
+  std::ostringstream plain;
+  render_run(dir, opt, plain);
+  // Three frames: one line at each tenth reached, i.e. after every frame.
+  EXPECT_EQ(plain.str(), "render: frames 1/3\nrender: frames 2/3\nrender: frames 3/3\n");
+  opt.redraw_progress = true;
+  std::ostringstream redrawn;
+  render_run(dir, opt, redrawn);
+  EXPECT_EQ(redrawn.str(), "\rrender: frames 1/3\rrender: frames 2/3\rrender: frames 3/3\n");
+}
+
 TEST(RenderRun, CutEdgesAreHighlighted) {
   const auto dir = test::write_fixture_run("render_cuts");
   std::ostringstream progress;

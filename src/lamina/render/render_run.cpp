@@ -52,22 +52,33 @@ void make_dir(const fs::path& dir) {
   if (ec) throw Error(ErrorKind::Io, dir.string(), "cannot create folder: " + ec.message());
 }
 
-/// One progress line, rewritten in place as tasks on any thread finish.
+/// Progress of a batch of tasks finishing on any thread: one line rewritten in place on a
+/// terminal, otherwise a line each time another tenth of the tasks is done.
 class Progress {
  public:
-  Progress(std::ostream& out, std::string what, int total)
-      : out_(out), what_(std::move(what)), total_(total) {}
+  Progress(std::ostream& out, std::string what, int total, bool redraw)
+      : out_(out), what_(std::move(what)), total_(total), redraw_(redraw) {}
   void tick() {
     const std::lock_guard<std::mutex> lock(mutex_);
     ++done_;
-    out_ << "\rrender: " << what_ << " " << done_ << "/" << total_ << std::flush;
-    if (done_ == total_) out_ << "\n";
+    const std::string line =
+        "render: " + what_ + " " + std::to_string(done_) + "/" + std::to_string(total_);
+    if (redraw_) {
+      out_ << "\r" << line << (done_ == total_ ? "\n" : "") << std::flush;
+      return;
+    }
+    const int tenth = 10 * done_ / total_;
+    if (tenth != last_tenth_) {
+      last_tenth_ = tenth;
+      out_ << line << "\n" << std::flush;
+    }
   }
 
  private:
   std::ostream& out_;
   std::string what_;
-  int total_, done_ = 0;
+  int total_, done_ = 0, last_tenth_ = 0;
+  bool redraw_;
   std::mutex mutex_;
 };
 
@@ -105,7 +116,7 @@ void render_frames(const RunData& run, const RenderOptions& opt, std::ostream& p
   const fs::path dir = run.dir / "render";
   make_dir(dir);
   std::vector<fs::path> pngs(frames.size());
-  Progress bar(progress, "frames", static_cast<int>(frames.size()));
+  Progress bar(progress, "frames", static_cast<int>(frames.size()), opt.redraw_progress);
   tbb::parallel_for(std::size_t(0), frames.size(), [&](std::size_t i) {
     const FrameData fd = load_frame(run, frames[i]);
     pngs[i] = dir / ("frame_" + frame_tag(frames[i]) + ".png");
@@ -138,7 +149,7 @@ void render_material(const RunData& run, const RenderOptions& opt, std::ostream&
   const std::vector<int> frames = select_frames(all, opt);
   const fs::path dir = run.dir / "render" / "material";
   make_dir(dir);
-  Progress bar(progress, "material views", static_cast<int>(frames.size()));
+  Progress bar(progress, "material views", static_cast<int>(frames.size()), opt.redraw_progress);
   tbb::parallel_for(std::size_t(0), frames.size(), [&](std::size_t i) {
     const int frame = frames[i];
     const fs::path mp = run.material_path(frame);

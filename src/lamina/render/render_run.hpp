@@ -26,6 +26,9 @@ struct RenderOptions {
   int supersample = 3;            ///< anti-aliasing: samples per pixel along each axis
   int threads = 0;                ///< frames rendered at once; 0 = all cores
   std::string ffmpeg = "ffmpeg";  ///< the ffmpeg program (name on PATH or path)
+  /// Progress as one line rewritten in place (for a terminal); otherwise a plain line at
+  /// each tenth of the work, so logs hold no carriage returns.
+  bool redraw_progress = false;
 };
 
 /// What a render produced.
