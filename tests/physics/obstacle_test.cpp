@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -553,6 +554,78 @@ TEST(ResolveContacts, RejectsMismatchedArrays) {
   EXPECT_THROW(step(floor, RigidPose(), RigidPose(), Vec3::Zero(), 0.1, 0.01, nodes), Error);
   nodes.mass.push_back(1.0);
   EXPECT_THROW(step(floor, RigidPose(), RigidPose(), Vec3::Zero(), 0.1, 0.0, nodes), Error);
+}
+
+TEST(EnclosingCircle, KnownTriangles) {
+  // Equilateral of side 1: circumradius 1/√3.
+  EXPECT_NEAR(enclosing_radius_sq(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.5, std::sqrt(0.75), 0)),
+              1.0 / 3.0, 1e-15);
+  // Right triangle 3-4-5: the circle on the hypotenuse, radius 2.5 (also the circumcircle).
+  EXPECT_NEAR(enclosing_radius_sq(Vec3(0, 0, 0), Vec3(3, 0, 0), Vec3(0, 4, 1e-17)), 6.25, 1e-12);
+  // Obtuse: the circle on the longest side, not the (larger) circumcircle.
+  EXPECT_NEAR(enclosing_radius_sq(Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(1, 0.1, 0)), 1.0, 1e-15);
+  // Collinear and coincident corners stay finite.
+  EXPECT_NEAR(enclosing_radius_sq(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(3, 0, 0)), 2.25, 1e-15);
+  EXPECT_EQ(enclosing_radius_sq(Vec3(1, 1, 1), Vec3(1, 1, 1), Vec3(1, 1, 1)), 0.0);
+  // Rotated and scaled: r² scales with the square.
+  const Mat3 R = rotation(Vec3(1, -2, 0.5), 41.0);
+  EXPECT_NEAR(enclosing_radius_sq(R * Vec3(0, 0, 0), R * Vec3(3, 0, 0), R * Vec3(0.5, 2, 0)),
+              enclosing_radius_sq(Vec3(0, 0, 0), Vec3(3, 0, 0), Vec3(0.5, 2, 0)), 1e-12);
+}
+
+TEST(ResolveContacts, ChordAllowanceKeepsTheWholeTriangleOffASphere) {
+  // An equilateral triangle whose corners point from the centre of a 10 cm ball along
+  // directions 3 cm (tangentially) off its top, lying just inside the contact margin and
+  // moving in. With the corners kept `margin` off, its flat middle is (R + m)·√(1 − r²/R²)
+  // from the centre: 3.65 mm inside the ball. With the allowance it is exactly m off.
+  const double R = 0.1, r = 0.03;
+  const ObstacleShape ball(sphere(Vec3::Zero(), R));
+  Nodes nodes(3);
+  for (int k = 0; k < 3; ++k) {
+    const double a = 2 * M_PI * k / 3;
+    const Vec3 dir = Vec3(r * std::cos(a), r * std::sin(a), std::sqrt(R * R - r * r)) / R;
+    nodes.x_start.row(k) = ((R + 0.5 * kMargin) * dir).transpose();
+    nodes.v.row(k) = (-2.0 * dir).transpose();
+  }
+  nodes.x = nodes.x_start;
+  const std::vector<std::array<int, 3>> triangles = {{0, 1, 2}};
+  auto drop = [&](std::vector<double> margin) {
+    Nodes n = nodes;
+    resolve_contacts(ball, RigidPose(), RigidPose(), Vec3::Zero(), 0.0, margin, 0.01, n.x_start,
+                     n.x, n.v, n.mass, n.pinned);
+    // The closest point of the triangle to the ball over a barycentric grid with the centroid.
+    double closest = 1e9;
+    const int m = 39;
+    for (int i = 0; i <= m; ++i)
+      for (int j = 0; i + j <= m; ++j) {
+        const double a = double(i) / m, b = double(j) / m;
+        const Vec3 p = (a * n.x.row(0) + b * n.x.row(1) + (1 - a - b) * n.x.row(2)).transpose();
+        closest = std::min(closest, ball.signed_distance(RigidPose(), p, nullptr));
+      }
+    return closest;
+  };
+  EXPECT_NEAR(drop(std::vector<double>(3, kMargin)),
+              (R + kMargin) * std::sqrt(1 - r * r / (R * R)) - R, 1e-12);
+  std::vector<double> allowance = ball.chord_allowance(RigidPose(), nodes.x, triangles, kMargin);
+  ASSERT_EQ(allowance.size(), 3u);
+  const double expected = (R + kMargin) / std::sqrt(1 - r * r / (R * R)) - (R + kMargin);
+  for (double& a : allowance) {
+    EXPECT_NEAR(a, expected, 1e-12);  // 4.8 mm
+    a += kMargin;
+  }
+  EXPECT_NEAR(drop(allowance), kMargin, 1e-12);
+  // The same ball moved by a pose: the allowance follows the body.
+  const RigidPose moved = pose(rotation(Vec3(0, 1, 1), 30.0), Vec3(0.3, -0.2, 0.1));
+  Points3 x_moved = nodes.x;
+  for (int k = 0; k < 3; ++k) x_moved.row(k) = moved.apply(nodes.x.row(k).transpose()).transpose();
+  const std::vector<double> again = ball.chord_allowance(moved, x_moved, triangles, kMargin);
+  EXPECT_NEAR(again[1], expected, 1e-12);
+  // Flat faces need none; a bad margin is refused.
+  EXPECT_TRUE(ObstacleShape(plane(Vec3::Zero(), Vec3::UnitZ()))
+                  .chord_allowance(RigidPose(), nodes.x, triangles, kMargin)
+                  .empty());
+  allowance[1] = std::nan("");
+  EXPECT_THROW(drop(allowance), Error);
 }
 
 }  // namespace

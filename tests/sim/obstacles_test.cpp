@@ -52,6 +52,41 @@ INSTANTIATE_TEST_SUITE_P(
                                                              { "t": 0.3, "translate": [0, 0, 0.5] } ] })"}),
     [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
 
+TEST(SphereDrape, NoPointOfAnyTriangleEndsInsideTheBall) {
+  // The sheet's flat triangles would sag r²/(2R) ≈ 2.5 mm into a 10 cm ball between nodes
+  // kept only the 0.5 mm contact margin off; the chord allowance keeps whole triangles out.
+  const std::string json = R"({
+    "version": 1, "time": { "fps": 300, "substeps": 1, "frames": 90 },
+    "materials": { "paper": {} },
+    "sheet": { "size": [0.4, 0.4], "placement": { "origin": [-0.2, -0.2, 0.05] } },
+    "mesh": { "max_edge": 0.04 },
+    "obstacles": [ { "type": "sphere", "center": [0, 0, -0.1], "radius": 0.1 } ] })";
+  Simulation sim(test::scene_from(json));
+  double worst = 1e9;
+  int touching_frames = 0;
+  for (int f = 0; f < 90; ++f) {
+    const FrameStats st = sim.advance_frame();
+    touching_frames += st.contacts > 0;
+    const ObstacleState& ob = sim.obstacles()[0];
+    const Points3& x = sim.state().x;
+    for (const MembraneElement& el : sim.model().elements) {
+      const int m = 12;  // barycentric grid with the centroid and edge midpoints
+      for (int i = 0; i <= m; ++i)
+        for (int j = 0; i + j <= m; ++j) {
+          const double a = double(i) / m, b = double(j) / m;
+          const Vec3 p =
+              (a * x.row(el.nodes[0]) + b * x.row(el.nodes[1]) + (1 - a - b) * x.row(el.nodes[2]))
+                  .transpose();
+          worst = std::min(worst, ob.shape->signed_distance(ob.pose, p, nullptr));
+        }
+    }
+  }
+  EXPECT_GT(touching_frames, 30) << "the sheet must actually rest on the ball";
+  // At least 0.4 of the 0.5 mm margin off (measured: 0.499 mm; −2.0 mm without the
+  // allowance). Not all of it: the allowance is measured before contact moves the nodes.
+  EXPECT_GE(worst, 0.4e-3) << "a triangle dipped into the ball";
+}
+
 TEST(DynamicBall, BallDroppedOnHeldSheetSlowsDownAndPushesTheSheet) {
   // A 0.2 kg ball falls from 10 cm onto a sheet held at its four corners.
   const Scene scene = test::scene_from(R"({

@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <tuple>
@@ -322,22 +323,36 @@ ContactResult resolve_contacts(const ObstacleShape& shape, const RigidPose& pose
                                double friction, double margin, double dt, const Points3& x_start,
                                Points3& x, Points3& v, const std::vector<double>& mass,
                                const std::vector<char>& pinned) {
+  return resolve_contacts(shape, pose_start, pose_end, obstacle_velocity, friction,
+                          std::vector<double>(static_cast<std::size_t>(x.rows()), margin), dt,
+                          x_start, x, v, mass, pinned);
+}
+
+ContactResult resolve_contacts(const ObstacleShape& shape, const RigidPose& pose_start,
+                               const RigidPose& pose_end, const Vec3& obstacle_velocity,
+                               double friction, const std::vector<double>& node_margin, double dt,
+                               const Points3& x_start, Points3& x, Points3& v,
+                               const std::vector<double>& mass, const std::vector<char>& pinned) {
   const std::ptrdiff_t n = x.rows();
   if (x_start.rows() != n || v.rows() != n || static_cast<std::ptrdiff_t>(mass.size()) != n ||
-      static_cast<std::ptrdiff_t>(pinned.size()) != n)
+      static_cast<std::ptrdiff_t>(pinned.size()) != n ||
+      static_cast<std::ptrdiff_t>(node_margin.size()) != n)
     throw Error(ErrorKind::Simulation, "resolve_contacts",
-                "x_start, x, v, mass and pinned must all have one entry per node");
-  if (!(dt > 0.0) || !(margin >= 0.0) || !(friction >= 0.0))
+                "x_start, x, v, mass, pinned and margin must all have one entry per node");
+  const bool margins_ok = std::all_of(node_margin.begin(), node_margin.end(),
+                                      [](double m) { return m >= 0.0 && std::isfinite(m); });
+  if (!(dt > 0.0) || !margins_ok || !(friction >= 0.0))
     throw Error(ErrorKind::Simulation, "resolve_contacts",
-                "needs dt > 0, margin ≥ 0 and friction ≥ 0");
+                "needs dt > 0, finite margins ≥ 0 and friction ≥ 0");
 
   // An open shell's distances are measured from its mid-surface, its faces sit at ±shell.
   const double shell_offset = shape.is_solid() ? 0.0 : shape.shell_half_thickness();
-  const double reach = margin + shell_offset;
 
   // One node: moves it out and updates its velocity and the chunk totals if in contact.
   auto treat = [&](std::ptrdiff_t i, ContactPartial& total) {
     if (pinned[static_cast<std::size_t>(i)]) return;
+    const double margin = node_margin[static_cast<std::size_t>(i)];
+    const double reach = margin + shell_offset;
     const Vec3 local_start = pose_start.apply_inverse(x_start.row(i).transpose());
     const Vec3 local_end = pose_end.apply_inverse(x.row(i).transpose());
 
@@ -421,6 +436,40 @@ ContactResult resolve_contacts(const ObstacleShape& shape, const RigidPose& pose
     result.max_penetration = std::max(result.max_penetration, p.max_penetration);
   }
   return result;
+}
+
+std::vector<double> ObstacleShape::chord_allowance(const RigidPose& pose, const Points3& x,
+                                                   const std::vector<std::array<int, 3>>& triangles,
+                                                   double margin) const {
+  if (type_ != Obstacle::Type::Sphere) return {};
+  const Vec3 c = pose.apply(center_);
+  const double reach = radius_ + margin;
+  std::vector<double> allowance(static_cast<std::size_t>(x.rows()), 0.0);
+  for (const auto& t : triangles) {
+    const Vec3 v0 = x.row(t[0]).transpose(), v1 = x.row(t[1]).transpose(),
+               v2 = x.row(t[2]).transpose();
+    const double n0 = (v0 - c).norm(), n1 = (v1 - c).norm(), n2 = (v2 - c).norm();
+    if (!(n0 > 0.0 && n1 > 0.0 && n2 > 0.0)) continue;  // a corner at the centre: no direction
+    const double u2 = enclosing_radius_sq((v0 - c) / n0, (v1 - c) / n1, (v2 - c) / n2);
+    const double cap = std::sqrt(enclosing_radius_sq(v0, v1, v2));
+    const double need = u2 < 1.0 ? std::min(reach / std::sqrt(1.0 - u2) - reach, cap) : cap;
+    for (int n : t) {
+      double& a = allowance[static_cast<std::size_t>(n)];
+      a = std::max(a, need);
+    }
+  }
+  return allowance;
+}
+
+double enclosing_radius_sq(const Vec3& a, const Vec3& b, const Vec3& c) {
+  // Squared sides, longest last.
+  std::array<double, 3> e = {(b - c).squaredNorm(), (c - a).squaredNorm(), (a - b).squaredNorm()};
+  std::sort(e.begin(), e.end());
+  // A right or obtuse triangle sits in the circle on its longest side.
+  if (e[2] >= e[0] + e[1]) return 0.25 * e[2];
+  // Acute: the circumradius, R² = a²b²c² / (16 A²) with 16 A² = 4|(b − a) × (c − a)|².
+  const double area4 = 4.0 * (b - a).cross(c - a).squaredNorm();
+  return e[0] * e[1] * e[2] / area4;
 }
 
 }  // namespace lamina

@@ -2,6 +2,7 @@
 /// Obstacle geometry and sheet–obstacle contact (DESIGN §5.3): signed distances to spheres,
 /// planes, boxes and triangle meshes, and the contact step that leaves no sheet node inside
 /// an obstacle at the end of a substep.
+#include <array>
 #include <vector>
 
 #include "lamina/core/types.hpp"
@@ -48,6 +49,22 @@ class ObstacleShape {
   double shell_half_thickness() const { return solid_ ? 0.0 : shell_half_thickness_; }
   /// The mesh's BVH (empty for analytic shapes), in the local frame.
   const TriangleBvh& bvh() const { return bvh_; }
+
+  /// How much farther than `margin` each node must be kept off the obstacle at `pose` so
+  /// that the flat triangles between nodes stay `margin` off as well; one entry per row of
+  /// x (world positions), from the triangles (node indices into x), or empty when corners
+  /// at the margin already suffice (planes, box faces, mesh triangles: box edges and corners
+  /// and a mesh's curvature between its triangles are not covered).
+  /// On a sphere of radius R and centre c: for corners vₖ = c + ρuₖ (unit uₖ) and any point
+  /// p = Σ λₖvₖ of the triangle, with q the centre of its smallest enclosing circle (radius r),
+  ///   |p − c|² = Σ λₖ|vₖ − c|² − Σ λₖ|vₖ − p|²  and  Σ λₖ|vₖ − p|² ≤ Σ λₖ|vₖ − q|² ≤ r²,
+  /// and r = ρr̂ with r̂ the enclosing radius of u₀u₁u₂, so |p − c| ≥ ρ·√(1 − r̂²). Corners
+  /// at ρ = (R + margin)/√(1 − r̂²) keep the whole triangle out; a node gets the largest such
+  /// ρ − R − margin over its triangles, capped at the size r of the triangle (a triangle
+  /// about as large as the sphere cannot wrap it anyway).
+  std::vector<double> chord_allowance(const RigidPose& pose, const Points3& x,
+                                      const std::vector<std::array<int, 3>>& triangles,
+                                      double margin) const;
 
   /// Signed distance from world point p to the obstacle at `pose` (negative inside), and
   /// if `normal` is not null the outward unit normal there (the distance's gradient) in
@@ -106,5 +123,17 @@ ContactResult resolve_contacts(const ObstacleShape& shape, const RigidPose& pose
                                double friction, double margin, double dt, const Points3& x_start,
                                Points3& x, Points3& v, const std::vector<double>& mass,
                                const std::vector<char>& pinned);
+
+/// As above with a margin per node (|N| entries, each finite and ≥ 0): node i is kept
+/// margin[i] off the surface, e.g. margin + ObstacleShape::chord_allowance.
+ContactResult resolve_contacts(const ObstacleShape& shape, const RigidPose& pose_start,
+                               const RigidPose& pose_end, const Vec3& obstacle_velocity,
+                               double friction, const std::vector<double>& margin, double dt,
+                               const Points3& x_start, Points3& x, Points3& v,
+                               const std::vector<double>& mass, const std::vector<char>& pinned);
+
+/// r², the squared radius of the smallest circle enclosing triangle abc: the circumradius² of
+/// an acute triangle, (longest edge / 2)² otherwise. Finite for degenerate triangles.
+double enclosing_radius_sq(const Vec3& a, const Vec3& b, const Vec3& c);
 
 }  // namespace lamina
