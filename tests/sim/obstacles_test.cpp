@@ -2,19 +2,27 @@
 // dynamic ball gives momentum to the sheet it hits.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "sim_fixture.hpp"
 
 namespace lamina {
 namespace {
 
+constexpr double kNone = -std::numeric_limits<double>::infinity();
+
 struct Case {
   const char* name;
   const char* obstacle;
+  /// The least distance every point of every triangle must keep from the obstacle, or
+  /// −infinity where it is not promised (box edges and mesh edges are not covered by the
+  /// chord allowance, docs/dynamics.md).
+  double face_clearance;
 };
 
 class Drape : public ::testing::TestWithParam<Case> {};
 
-TEST_P(Drape, NoNodeEndsASubstepInsideTheObstacle) {
+TEST_P(Drape, NoNodeOrFaceEndsASubstepInsideTheObstacle) {
   // A sheet dropped from 5 cm onto the obstacle; one substep per frame, so every substep is
   // checked. The sheet falls ~0.4 m in the 0.3 s simulated, well into the obstacle's space.
   const std::string json = std::string(R"({
@@ -25,50 +33,17 @@ TEST_P(Drape, NoNodeEndsASubstepInsideTheObstacle) {
     "obstacles": [ )") + GetParam().obstacle +
                            "] }";
   Simulation sim(test::scene_from(json));
-  double worst = 1e9;
-  int touching_frames = 0;
-  for (int f = 0; f < 90; ++f) {
-    const FrameStats st = sim.advance_frame();
-    touching_frames += st.contacts > 0;
-    const ObstacleState& ob = sim.obstacles()[0];
-    for (int n = 0; n < sim.model().num_nodes(); ++n)
-      worst = std::min(
-          worst, ob.shape->signed_distance(ob.pose, sim.state().x.row(n).transpose(), nullptr));
-  }
-  EXPECT_GT(touching_frames, 30) << "the sheet must actually rest on the obstacle";
-  EXPECT_GE(worst, -1e-9) << "a node ended a substep inside";
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    Shapes, Drape,
-    ::testing::Values(
-        Case{"sphere", R"({ "type": "sphere", "center": [0, 0, -0.1], "radius": 0.1 })"},
-        Case{"plane", R"({ "type": "plane", "point": [0, 0, -0.02], "normal": [0, 0.2, 1] })"},
-        Case{"box", R"({ "type": "box", "center": [0, 0, -0.1], "size": [0.2, 0.15, 0.2] })"},
-        Case{"mesh", R"({ "type": "mesh", "path": "assets/cube.obj",
-                                        "keyframes": [ { "t": 0, "translate": [0, 0, -0.55], "rotate_deg": [0, 0, 30] } ] })"},
-        Case{"moving_box", R"({ "type": "box", "center": [0, 0, -0.3], "size": [0.1, 0.1, 0.1],
-                                              "keyframes": [ { "t": 0, "translate": [0, 0, 0] },
-                                                             { "t": 0.3, "translate": [0, 0, 0.5] } ] })"}),
-    [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
-
-TEST(SphereDrape, NoPointOfAnyTriangleEndsInsideTheBall) {
-  // The sheet's flat triangles would sag r²/(2R) ≈ 2.5 mm into a 10 cm ball between nodes
-  // kept only the 0.5 mm contact margin off; the chord allowance keeps whole triangles out.
-  const std::string json = R"({
-    "version": 1, "time": { "fps": 300, "substeps": 1, "frames": 90 },
-    "materials": { "paper": {} },
-    "sheet": { "size": [0.4, 0.4], "placement": { "origin": [-0.2, -0.2, 0.05] } },
-    "mesh": { "max_edge": 0.04 },
-    "obstacles": [ { "type": "sphere", "center": [0, 0, -0.1], "radius": 0.1 } ] })";
-  Simulation sim(test::scene_from(json));
-  double worst = 1e9;
+  double worst_node = 1e9, worst_face = 1e9;
   int touching_frames = 0;
   for (int f = 0; f < 90; ++f) {
     const FrameStats st = sim.advance_frame();
     touching_frames += st.contacts > 0;
     const ObstacleState& ob = sim.obstacles()[0];
     const Points3& x = sim.state().x;
+    for (int n = 0; n < sim.model().num_nodes(); ++n)
+      worst_node =
+          std::min(worst_node, ob.shape->signed_distance(ob.pose, x.row(n).transpose(), nullptr));
+    if (GetParam().face_clearance == kNone) continue;
     for (const MembraneElement& el : sim.model().elements) {
       const int m = 12;  // barycentric grid with the centroid and edge midpoints
       for (int i = 0; i <= m; ++i)
@@ -77,15 +52,34 @@ TEST(SphereDrape, NoPointOfAnyTriangleEndsInsideTheBall) {
           const Vec3 p =
               (a * x.row(el.nodes[0]) + b * x.row(el.nodes[1]) + (1 - a - b) * x.row(el.nodes[2]))
                   .transpose();
-          worst = std::min(worst, ob.shape->signed_distance(ob.pose, p, nullptr));
+          worst_face = std::min(worst_face, ob.shape->signed_distance(ob.pose, p, nullptr));
         }
     }
   }
-  EXPECT_GT(touching_frames, 30) << "the sheet must actually rest on the ball";
-  // At least 0.4 of the 0.5 mm margin off (measured: 0.499 mm; −2.0 mm without the
-  // allowance). Not all of it: the allowance is measured before contact moves the nodes.
-  EXPECT_GE(worst, 0.4e-3) << "a triangle dipped into the ball";
+  EXPECT_GT(touching_frames, 30) << "the sheet must actually rest on the obstacle";
+  EXPECT_GE(worst_node, -1e-9) << "a node ended a substep inside";
+  EXPECT_GE(worst_face, GetParam().face_clearance) << "a triangle dipped into the obstacle";
 }
+
+// Face clearances: on the ball at least 0.4 of the 0.5 mm contact margin (measured 0.499 mm;
+// −2.0 mm without the chord allowance; not all of it, as the allowance is measured before
+// contact moves the nodes); on the plane, which is flat, the whole margin.
+INSTANTIATE_TEST_SUITE_P(
+    Shapes, Drape,
+    ::testing::Values(
+        Case{"sphere", R"({ "type": "sphere", "center": [0, 0, -0.1], "radius": 0.1 })", 0.4e-3},
+        Case{"plane", R"({ "type": "plane", "point": [0, 0, -0.02], "normal": [0, 0.2, 1] })",
+             0.5e-3 - 1e-12},
+        Case{"box", R"({ "type": "box", "center": [0, 0, -0.1], "size": [0.2, 0.15, 0.2] })",
+             kNone},
+        Case{"mesh", R"({ "type": "mesh", "path": "assets/cube.obj",
+                                        "keyframes": [ { "t": 0, "translate": [0, 0, -0.55], "rotate_deg": [0, 0, 30] } ] })",
+             kNone},
+        Case{"moving_box", R"({ "type": "box", "center": [0, 0, -0.3], "size": [0.1, 0.1, 0.1],
+                                              "keyframes": [ { "t": 0, "translate": [0, 0, 0] },
+                                                             { "t": 0.3, "translate": [0, 0, 0.5] } ] })",
+             kNone}),
+    [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
 
 TEST(DynamicBall, BallDroppedOnHeldSheetSlowsDownAndPushesTheSheet) {
   // A 0.2 kg ball falls from 10 cm onto a sheet held at its four corners.
