@@ -620,6 +620,10 @@ TEST(ResolveContacts, ChordAllowanceKeepsTheWholeTriangleOffASphere) {
   for (int k = 0; k < 3; ++k) x_moved.row(k) = moved.apply(nodes.x.row(k).transpose()).transpose();
   const std::vector<double> again = ball.chord_allowance(moved, x_moved, triangles, kMargin);
   EXPECT_NEAR(again[1], expected, 1e-12);
+  // A triangle too far out to reach the margin needs none.
+  Points3 x_far = nodes.x;
+  x_far.col(2).array() += 0.2;
+  for (double a : ball.chord_allowance(RigidPose(), x_far, triangles, kMargin)) EXPECT_EQ(a, 0.0);
   // Flat faces need none; a bad margin is refused.
   EXPECT_TRUE(ObstacleShape(plane(Vec3::Zero(), Vec3::UnitZ()))
                   .chord_allowance(RigidPose(), nodes.x, triangles, kMargin)

@@ -449,6 +449,11 @@ std::vector<double> ObstacleShape::chord_allowance(const RigidPose& pose, const 
     const Vec3 v0 = x.row(t[0]).transpose(), v1 = x.row(t[1]).transpose(),
                v2 = x.row(t[2]).transpose();
     const double n0 = (v0 - c).norm(), n1 = (v1 - c).norm(), n2 = (v2 - c).norm();
+    // No point of a triangle is farther from a corner than its longest edge: a triangle
+    // that far out cannot come within the margin, and its corners need nothing for it.
+    const double longest = std::sqrt(
+        std::max({(v1 - v0).squaredNorm(), (v2 - v1).squaredNorm(), (v0 - v2).squaredNorm()}));
+    if (std::min({n0, n1, n2}) - longest > reach) continue;
     if (!(n0 > 0.0 && n1 > 0.0 && n2 > 0.0)) continue;  // a corner at the centre: no direction
     const double u2 = enclosing_radius_sq((v0 - c) / n0, (v1 - c) / n1, (v2 - c) / n2);
     const double cap = std::sqrt(enclosing_radius_sq(v0, v1, v2));

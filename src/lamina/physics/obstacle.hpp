@@ -61,7 +61,8 @@ class ObstacleShape {
   /// and r = ρr̂ with r̂ the enclosing radius of u₀u₁u₂, so |p − c| ≥ ρ·√(1 − r̂²). Corners
   /// at ρ = (R + margin)/√(1 − r̂²) keep the whole triangle out; a node gets the largest such
   /// ρ − R − margin over its triangles, capped at the size r of the triangle (a triangle
-  /// about as large as the sphere cannot wrap it anyway).
+  /// about as large as the sphere cannot wrap it anyway). Triangles too far out to reach the
+  /// margin are skipped.
   std::vector<double> chord_allowance(const RigidPose& pose, const Points3& x,
                                       const std::vector<std::array<int, 3>>& triangles,
                                       double margin) const;
