@@ -74,3 +74,15 @@ if(LAMINA_SANITIZE)
   set_tests_properties(sanitizer.CleanProgramPasses PROPERTIES LABELS fast
     PASS_REGULAR_EXPRESSION "^survived")
 endif()
+
+# The Blender import script, run inside Blender on a two-layer run (scripts/install-deps
+# installs Blender; a missing one fails the test rather than skipping it).
+find_program(LAMINA_BLENDER blender)
+if(NOT LAMINA_BLENDER)
+  set(LAMINA_BLENDER blender)
+endif()
+add_test(NAME blender.ImportShowsEveryLayerAndFrame
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blender/import_test.sh $<TARGET_FILE:lamina_cli>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/scenes/rich.json
+                 ${CMAKE_BINARY_DIR}/test-tmp/blender_rich ${LAMINA_BLENDER})
+set_tests_properties(blender.ImportShowsEveryLayerAndFrame PROPERTIES LABELS fast TIMEOUT 300)
