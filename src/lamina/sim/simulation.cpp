@@ -200,6 +200,8 @@ void Simulation::rebuild_topology() {
   for (int l = 0; l < static_cast<int>(scene_.sheet.layers.size()); ++l)
     layers_.push_back(build_layer_topology(mesh_, l));
   model_ = build_sheet_model(scene_, mesh_, layers_);
+  element_corners_.clear();
+  for (const MembraneElement& el : model_.elements) element_corners_.push_back(el.nodes);
   integrator_ = std::make_unique<Integrator>(model_);
   limiter_ = std::make_unique<StrainLimiter>(model_, *integrator_);
 }
@@ -333,14 +335,6 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
   stats.max_stretch = lim.max_stretch;
   if (lim.min_stretch < kCollapsedStretch) fail_collapsed();
 
-  // A curved obstacle keeps nodes farther off by how deep the flat triangles between them
-  // could sag into it (ObstacleShape::chord_allowance), so the surface stays outside too.
-  std::vector<std::array<int, 3>> triangles;
-  if (!obstacles_.empty()) {
-    triangles.reserve(model_.elements.size());
-    for (const MembraneElement& el : model_.elements) triangles.push_back(el.nodes);
-  }
-
   // Obstacles move (dynamic ones under gravity), then push the sheet out; the sheet pushes back.
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
     const Obstacle& spec = scene_.obstacles[k];
@@ -357,10 +351,11 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
       end = obstacle_pose(k, t1);
       vel = (end.apply(obstacle_reference_[k]) - start.apply(obstacle_reference_[k])) / dt;
     }
-    // The allowance is measured where the nodes would end without contact, with the body
-    // where it ends.
+    // A curved body keeps nodes farther off by how deep the flat triangles between them could
+    // sag into it (ObstacleShape::chord_allowance), so the surface stays outside too. It is
+    // measured where the nodes would end without contact, with the body where it ends.
     std::vector<double> margin =
-        ob.shape->chord_allowance(end, state_.x, triangles, contact_margin_);
+        ob.shape->chord_allowance(end, state_.x, element_corners_, contact_margin_);
     if (margin.empty()) margin.assign(static_cast<std::size_t>(N), 0.0);
     for (double& m : margin) m += contact_margin_;
     const ContactResult c = resolve_contacts(*ob.shape, start, end, vel, spec.friction, margin, dt,

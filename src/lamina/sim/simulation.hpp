@@ -2,6 +2,7 @@
 /// The simulation of one scene: Algorithm 1 of the paper, one frame at a time. It owns the
 /// material triangulation, each layer's topology and state, handles and obstacles; every
 /// option comes from the resolved Scene it was built with.
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -89,6 +90,7 @@ class Simulation {
   MaterialMesh mesh_;
   std::vector<LayerTopology> layers_;
   SheetModel model_;
+  std::vector<std::array<int, 3>> element_corners_;  ///< model_'s element nodes, for contact
   std::unique_ptr<Integrator> integrator_;
   std::unique_ptr<StrainLimiter> limiter_;
   SheetState state_;
