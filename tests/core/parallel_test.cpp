@@ -20,21 +20,27 @@ std::uint64_t bits(double d) {
   return u;
 }
 
-// Terms of size ~100 with a 10¹² spike every 1000: how much of the small terms' low bits
-// survive depends on where the running sums restart, so the order shows in the result.
+// Terms of size ~100 with a 10¹² spike every 2500: how much of the small terms' low bits
+// survive depends on where the running sums restart, and chunks with and without a spike
+// have sums of very different sizes, so both the chunks and the order their sums are added
+// in show in the result.
 double term(std::ptrdiff_t i) {
   const double wave = std::sin(0.37 * static_cast<double>(i)) * static_cast<double>(1 + i % 97);
-  return wave + (i % 1000 == 0 ? 1e12 : 0.0);
+  return wave + (i % 2500 == 0 ? 1e12 : 0.0);
 }
 
 // The documented order: each kChunk-long chunk summed left to right, then the chunk sums.
-double chunked_sum(std::ptrdiff_t n) {
-  double total = 0.0;
+// With `reversed`, the chunk sums are added last to first: the same chunks, another order.
+double chunked_sum(std::ptrdiff_t n, bool reversed = false) {
+  std::vector<double> sums;
   for (std::ptrdiff_t lo = 0; lo < n; lo += kChunk) {
     double s = 0.0;
     for (std::ptrdiff_t i = lo; i < std::min(n, lo + kChunk); ++i) s += term(i);
-    total += s;
+    sums.push_back(s);
   }
+  if (reversed) std::reverse(sums.begin(), sums.end());
+  double total = 0.0;
+  for (double s : sums) total += s;
   return total;
 }
 
@@ -51,8 +57,10 @@ TEST(Parallel, SumHasTheSameBitsWithOneAndTwoThreads) {
   double plain = 0.0;
   for (std::ptrdiff_t i = 0; i < kN; ++i) plain += term(i);
   const double reference = chunked_sum(kN);
-  // The test means something only if the order shows in the bits.
+  // The test means something only if the order shows in the bits: where the chunks start,
+  // and in which order their sums are combined.
   ASSERT_NE(bits(plain), bits(reference));
+  ASSERT_NE(bits(chunked_sum(kN, true)), bits(reference));
   const auto sum = [] { return parallel_sum(kN, term); };
   for (int rep = 0; rep < 5; ++rep) {
     EXPECT_EQ(bits(with_threads(1, sum)), bits(reference)) << "1 thread, repeat " << rep;
