@@ -75,7 +75,8 @@ lamina_module(scene scene lamina_geometry nlohmann_json::nlohmann_json)
 lamina_module(physics physics lamina_mesh lamina_scene TBB::tbb)
 lamina_module(io io lamina_mesh lamina_scene PNG::PNG)
 lamina_module(fracture fracture lamina_physics lamina_io)
-lamina_module(sim sim lamina_physics lamina_fracture lamina_triangulation lamina_scene lamina_io
+lamina_module(remesh remesh lamina_fracture)
+lamina_module(sim sim lamina_physics lamina_fracture lamina_remesh lamina_triangulation lamina_scene lamina_io
               spdlog::spdlog fmt::fmt)
 lamina_module(render render lamina_io lamina_fracture PNG::PNG TBB::tbb)
 

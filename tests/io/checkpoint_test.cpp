@@ -241,6 +241,10 @@ TEST(Checkpoint, MalformedPayloadBehindAValidChecksumIsRefused) {
   CheckpointData c = sample();
   c.mesh.edges[1].kind = static_cast<EdgeKind>(3);
   expect_refused(encode_checkpoint(c), "unknown edge kind", "edge kind 3");
+  c = sample();
+  ASSERT_FALSE(c.topology.empty());
+  c.topology[0].kind = static_cast<TopologyOp::Kind>(3);
+  expect_refused(encode_checkpoint(c), "unknown topology change", "topology kind 3");
 }
 
 // A tiny two-layer scene with a notch and an obstacle, so that the checkpoint has springs,

@@ -9,6 +9,9 @@
 #include <CGAL/Delaunay_mesh_vertex_base_2.h>
 #include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Mesh_2/Refine_edges_visitor.h>
+#include <CGAL/Mesh_2/Refine_edges_with_clusters.h>
+#include <CGAL/Mesh_2/Refine_faces.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
@@ -78,6 +81,36 @@ struct HandleHash {
   }
 };
 
+/// The shortest constrained edge Delaunay refinement may still split when a point encroaches
+/// it (RefineOptions::keep_below). CGAL builds its conformity test by default construction,
+/// so the bound is passed beside it; refinement runs on one thread at a time per
+/// triangulation, and the bound is set for the length of one refine() call.
+thread_local double g_keep_below2 = 0.0;
+
+/// Gabriel conformity, except that a constrained edge shorter than keep_below counts as
+/// conforming whatever encroaches it.
+struct ConformingUnlessShort : CGAL::Mesh_2::Is_locally_conforming_Gabriel<Cdtp> {
+  using Base = CGAL::Mesh_2::Is_locally_conforming_Gabriel<Cdtp>;
+  static bool is_short(const VertexHandle& va, const VertexHandle& vb) {
+    return CGAL::squared_distance(va->point(), vb->point()) < g_keep_below2;
+  }
+  bool operator()(const Cdtp& tr, const FaceHandle& fh, int i) const {
+    const VertexHandle va = fh->vertex(Cdtp::cw(i)), vb = fh->vertex(Cdtp::ccw(i));
+    return is_short(va, vb) || Base::operator()(tr, fh, i);
+  }
+  bool operator()(const Cdtp& tr, const VertexHandle& va, const VertexHandle& vb) const {
+    return is_short(va, vb) || Base::operator()(tr, va, vb);
+  }
+  bool operator()(const Cdtp& tr, const FaceHandle& fh, int i, const Point& p) const {
+    const VertexHandle va = fh->vertex(Cdtp::cw(i)), vb = fh->vertex(Cdtp::ccw(i));
+    return is_short(va, vb) || Base::operator()(tr, fh, i, p);
+  }
+  bool operator()(const Cdtp& tr, const VertexHandle& va, const VertexHandle& vb,
+                  const Point& p) const {
+    return is_short(va, vb) || Base::operator()(tr, va, vb, p);
+  }
+};
+
 /// Size and shape criteria: a face is imperatively bad when its longest edge exceeds
 /// min(max_edge, h(centroid)) and bad when its smallest angle has sin² below b.
 class SizingCriteria : public CGAL::Delaunay_mesh_size_criteria_2<Cdtp> {
@@ -86,13 +119,18 @@ class SizingCriteria : public CGAL::Delaunay_mesh_size_criteria_2<Cdtp> {
 
  public:
   // The shape criteria are a virtual base, so this class must construct them itself.
-  SizingCriteria(double b, double max_edge, const SizingField* h, const Geom_traits& traits)
-      : ShapeBase(b, traits), SizeBase(b, max_edge, traits), h_(h) {}
+  SizingCriteria(double b, double max_edge, const SizingField* h, double keep_below,
+                 const Geom_traits& traits)
+      : ShapeBase(b, traits), SizeBase(b, max_edge, traits), h_(h), keep_below_(keep_below) {}
 
   class Is_bad : public SizeBase::Is_bad {
    public:
-    Is_bad(double b, double max_edge, const SizingField* h, const Geom_traits& traits)
-        : SizeBase::Is_bad(b, max_edge, traits), max_edge_(max_edge), h_(h) {}
+    Is_bad(double b, double max_edge, const SizingField* h, double keep_below,
+           const Geom_traits& traits)
+        : SizeBase::Is_bad(b, max_edge, traits),
+          max_edge_(max_edge),
+          h_(h),
+          keep_below2_(keep_below * keep_below) {}
 
     /// The mesher also ranks stored qualities; keep the base rule for that.
     CGAL::Mesh_2::Face_badness operator()(const Quality q) const {
@@ -123,21 +161,27 @@ class SizingCriteria : public CGAL::Delaunay_mesh_size_criteria_2<Cdtp> {
         return CGAL::Mesh_2::IMPERATIVELY_BAD;
       }
 
-      // Shape: sin² of the smallest angle, which lies between the two longest edges.
+      // Shape: sin² of the smallest angle, which lies between the two longest edges. A
+      // triangle already finer than keep_below is left as it is.
       const double twice_area = 2.0 * CGAL::area(pa, pb, pc);
       q.first = twice_area * twice_area / (l[2] * l[1]);
+      if (l[0] < keep_below2_) return CGAL::Mesh_2::NOT_BAD;
       return q.sine() < this->B ? CGAL::Mesh_2::BAD : CGAL::Mesh_2::NOT_BAD;
     }
 
    private:
     double max_edge_;
     const SizingField* h_;
+    double keep_below2_;
   };
 
-  Is_bad is_bad_object() const { return Is_bad(this->bound(), size_bound(), h_, this->traits); }
+  Is_bad is_bad_object() const {
+    return Is_bad(this->bound(), size_bound(), h_, keep_below_, this->traits);
+  }
 
  private:
   const SizingField* h_;
+  double keep_below_;
 };
 
 /// A crossing of a new segment with an existing constrained sub-edge c–d.
@@ -482,13 +526,37 @@ void Triangulation::refine(const RefineOptions& options, const SizingField& h) {
   Impl& m = *impl_;
   if (m.cdt.dimension() < 2) return;
   m.mark_domain();
-  const SizingCriteria criteria(options.shape_bound_b, options.max_edge, h ? &h : nullptr,
-                                m.cdt.geom_traits());
+  if (!(options.keep_below >= 0.0) || !std::isfinite(options.keep_below))
+    throw std::invalid_argument("Triangulation::refine: keep_below must be ≥ 0, got " +
+                                std::to_string(options.keep_below));
+  SizingCriteria criteria(options.shape_bound_b, options.max_edge, h ? &h : nullptr,
+                          options.keep_below, m.cdt.geom_traits());
   // A new mesher every time: a mesher does not notice edits made to the triangulation since
-  // it was built.
-  CGAL::Delaunay_mesher_2<Cdtp, SizingCriteria> mesher(m.cdt, criteria);
-  mesher.init(true);  // keep our in-domain marks (holes, outline) instead of seeds
-  mesher.refine_mesh();
+  // it was built. Both keep our in-domain marks (holes, outline) instead of seeds.
+  if (options.keep_below > 0.0) {
+    // Delaunay_mesher_2's levels with the conformity test that spares short edges.
+    using Edges = CGAL::Mesh_2::Refine_edges_with_clusters<Cdtp, ConformingUnlessShort>;
+    using Faces = CGAL::Mesh_2::Refine_faces<Cdtp, SizingCriteria, Edges>;
+    struct KeepBelow {  // set for this call only, also when the sizing field throws
+      explicit KeepBelow(double l) { g_keep_below2 = l * l; }
+      ~KeepBelow() { g_keep_below2 = 0.0; }
+    } keep(options.keep_below);
+    CGAL::Null_mesher_level null_level;
+    CGAL::Null_mesh_visitor null_visitor;
+    CGAL::Mesh_2::Clusters<Cdtp> clusters(m.cdt);
+    Edges edges(m.cdt, clusters, null_level);
+    Faces faces(m.cdt, criteria, edges);
+    CGAL::Mesh_2::Refine_edges_visitor_from_faces<Faces> visitor(faces, edges, null_visitor);
+    CGAL::Delaunay_mesher_2<Cdtp, SizingCriteria>::propagate_marks(m.cdt.infinite_face(), false);
+    clusters.create_clusters();
+    edges.scan_triangulation();
+    faces.scan_triangulation();
+    faces.refine(visitor);
+  } else {
+    CGAL::Delaunay_mesher_2<Cdtp, SizingCriteria> mesher(m.cdt, criteria);
+    mesher.init(true);
+    mesher.refine_mesh();
+  }
   m.assign_missing_ids();
   m.mark_domain();
 }

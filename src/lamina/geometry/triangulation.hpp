@@ -26,6 +26,12 @@ using SizingField = std::function<double(const Vec2&)>;
 struct RefineOptions {
   double max_edge = 0.04;        ///< no edge longer than this anywhere
   double shape_bound_b = 0.125;  ///< sin² of the minimum angle (0.125 ⇔ r/l ≤ √2 ⇔ 20.7°)
+  /// With a positive value, refinement leaves alone what is already this fine: a constrained
+  /// edge shorter than this is not split because a point encroaches it, and a triangle whose
+  /// shortest edge is shorter is not split for its shape (only for its size). Cracks that meet
+  /// at small angles then keep triangles of about this size in their corners, instead of
+  /// the ever smaller ones the √2 bound asks for there. 0 is plain Delaunay refinement.
+  double keep_below = 0.0;
 };
 
 class Triangulation {

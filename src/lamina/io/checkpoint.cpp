@@ -196,7 +196,10 @@ CheckpointData decode_checkpoint(const std::string& bytes, const std::string& wh
   const auto ops = r.pod<std::uint64_t>();
   for (std::uint64_t k = 0; k < ops; ++k) {
     TopologyOp op;
-    op.kind = static_cast<TopologyOp::Kind>(r.pod<std::uint8_t>());
+    const auto kind = r.pod<std::uint8_t>();
+    if (kind > static_cast<std::uint8_t>(TopologyOp::Kind::Remesh))
+      r.fail("unknown topology change");
+    op.kind = static_cast<TopologyOp::Kind>(kind);
     op.max_edge = r.pod<double>();
     op.shape_bound_b = r.pod<double>();
     op.sizing.h_max = r.pod<double>();

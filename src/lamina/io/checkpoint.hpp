@@ -22,11 +22,13 @@ namespace lamina {
 /// One topology change of the material triangulation, in the order they happened; replaying
 /// them on the scene's domain rebuilds the triangulation exactly.
 struct TopologyOp {
-  enum class Kind : std::uint8_t { Refine = 0, Cut = 1 };
+  /// Refine meshes the sheet (the first mesh); Remesh is RE_MESH's refinement, which leaves
+  /// alone what is finer than half of sizing.h_min (RefineOptions::keep_below).
+  enum class Kind : std::uint8_t { Refine = 0, Cut = 1, Remesh = 2 };
   Kind kind = Kind::Refine;
-  double max_edge = 0.0;                    ///< Refine
-  double shape_bound_b = 0.0;               ///< Refine
-  SizingSpec sizing;                        ///< Refine
+  double max_edge = 0.0;                    ///< Refine, Remesh
+  double shape_bound_b = 0.0;               ///< Refine, Remesh
+  SizingSpec sizing;                        ///< Refine, Remesh
   Vec2 a = Vec2::Zero(), b = Vec2::Zero();  ///< Cut
   std::uint32_t mask = 0;                   ///< Cut: layers cut
   double snap = 0.0;                        ///< Cut

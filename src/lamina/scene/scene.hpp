@@ -73,6 +73,9 @@ struct MeshOptions {
   double max_edge = 0.04;  ///< m, the coarsest edge (and the uniform size of the first mesh)
   double min_edge = 0.01;  ///< m, h_min near cracks; the uniform size when not adaptive
   bool adaptive = true;
+  /// RE_MESH every frame (docs/remeshing.md); off by default while refined crack tips
+  /// crack at lower loads than coarse ones.
+  bool remesh = false;
   double refine_fraction = 0.5;
   double gradation = 0.5;  ///< dh/ds: how fast the size grows away from a crack tip
   double min_angle_deg = 20.7;
@@ -84,7 +87,7 @@ struct FractureOptions {
   bool enabled = true;
   Criterion criterion = Criterion::Traction;
   bool relaxation = true;
-  double relaxation_radius = 0.0;  ///< m; 0 relaxes the nodes of the cut only (the paper)
+  double relaxation_radius = 0.0;      ///< m; 0 relaxes the nodes of the cut only (the paper)
   double min_vertex_distance = 0.001;  ///< m
   double min_crack_angle_deg = 11.25;
   int max_cuts_per_frame = 200;

@@ -306,6 +306,9 @@ SpecPtr<MeshOptions> mesh_spec() {
             "h_min near cracks; the uniform size when not adaptive; ≤ max_edge"),
       field("adaptive", &MeshOptions::adaptive, boolean(), "",
             "refine near cracks (false: uniform at min_edge, the dense baseline)"),
+      field("remesh", &MeshOptions::remesh, boolean(), "",
+            "refine at the start of every frame where cracks may start or grow (adaptive "
+            "only; docs/remeshing.md)"),
       field("refine_fraction", &MeshOptions::refine_fraction, number(between(0, 1, true, false)),
             "", "refine where the separation eigenvalue exceeds this fraction of toughness"),
       field("gradation", &MeshOptions::gradation, number(above(0)), "",

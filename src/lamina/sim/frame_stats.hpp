@@ -16,9 +16,9 @@ struct ObstacleStats {
 /// One crack inserted by the cut loop, for log.txt.
 struct CutRecord {
   int layer = 0;
-  Vec2 point = Vec2::Zero();      ///< the cracked node's material point, m
-  Vec2 direction = Vec2::UnitX(); ///< crack direction in material space
-  double ratio = 0.0;             ///< eigenvalue over threshold when it cracked
+  Vec2 point = Vec2::Zero();       ///< the cracked node's material point, m
+  Vec2 direction = Vec2::UnitX();  ///< crack direction in material space
+  double ratio = 0.0;              ///< eigenvalue over threshold when it cracked
 };
 
 struct FrameStats {
@@ -28,12 +28,13 @@ struct FrameStats {
   double remesh_ms = 0.0, dynamics_ms = 0.0, fracture_ms = 0.0, output_ms = 0.0;
   int triangles = 0;
   int vertices = 0;
-  std::vector<int> nodes;  ///< per layer
-  std::vector<int> cuts;   ///< cut edges per layer (cracks and notches)
+  std::vector<int> nodes;          ///< per layer
+  std::vector<int> cuts;           ///< cut edges per layer (cracks and notches)
   int new_cuts = 0;                ///< cracks inserted this frame (all layers)
+  int refined = 0;                 ///< vertices RE_MESH added this frame
   int relax_iterations = 0;        ///< PCG iterations of the stress relaxations this frame
   std::vector<CutRecord> cut_log;  ///< this frame's cracks (not in stats.jsonl: log.txt)
-  std::vector<int> fragments;  ///< connected pieces per layer
+  std::vector<int> fragments;      ///< connected pieces per layer
   int springs_alive = 0;
   long pcg_iterations = 0;  ///< summed over the frame's substeps
   int pcg_unconverged = 0;  ///< substeps whose solve stopped at the iteration cap
@@ -41,7 +42,7 @@ struct FrameStats {
   double elastic_energy = 0.0;
   double min_angle_deg = 0.0;
   double max_stretch = 1.0;
-  double min_stretch = 1.0;  ///< smallest singular value of any triangle at the frame's end
+  double min_stretch = 1.0;         ///< smallest singular value of any triangle at the frame's end
   std::vector<Vec3> handle_forces;  ///< force each handle applies to the sheet, N
   std::vector<ObstacleStats> obstacles;
   int contacts = 0;  ///< node–obstacle contacts over the frame

@@ -15,6 +15,7 @@
 #include "lamina/fracture/stress_relaxation.hpp"
 #include "lamina/geometry/obj_reader.hpp"
 #include "lamina/mesh/mesh_edges.hpp"
+#include "lamina/remesh/sizing.hpp"
 #include "lamina/scene/scene_io.hpp"
 #include "lamina/sim/keyframes.hpp"
 
@@ -34,6 +35,11 @@ constexpr int kPushPasses = 50;
 /// A triangle touched by contact counts as a conflict when it ends the substep stretched
 /// past the bound by more than this fraction.
 constexpr double kConflictSlack = 1e-3;
+/// RE_MESH leaves alone what is finer than this fraction of min_edge (RefineOptions::
+/// keep_below): small angles between cracks keep triangles of about that size.
+constexpr double kKeepBelow = 0.5;
+/// RE_MESH refines ahead of a tip or a candidate node along its crack by this many max_edge.
+constexpr double kAheadEdges = 1.0;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -149,10 +155,11 @@ Simulation::Simulation(Scene scene, const CheckpointData* from)
 
 std::vector<std::int64_t> Simulation::apply(const TopologyOp& op) {
   std::vector<std::int64_t> ids;
-  if (op.kind == TopologyOp::Kind::Refine) {
+  if (op.kind == TopologyOp::Kind::Refine || op.kind == TopologyOp::Kind::Remesh) {
     RefineOptions ro;
     ro.max_edge = op.max_edge;
     ro.shape_bound_b = op.shape_bound_b;
+    if (op.kind == TopologyOp::Kind::Remesh) ro.keep_below = kKeepBelow * op.sizing.h_min;
     triangulation_.refine(ro, [&h = op.sizing](const Vec2& p) { return h(p); });
   } else {
     ids = triangulation_.insert_cut(op.a, op.b, op.mask, op.snap);
@@ -257,6 +264,42 @@ std::vector<std::int64_t> Simulation::change_topology(const std::vector<Topology
     model_.springs[k].alive = moved.spring_alive[k] != 0;
   resolve_handles();
   return ids;
+}
+
+void Simulation::remesh(FrameStats& stats) {
+  const MeshOptions& mo = scene_.mesh;
+  const int num_layers = static_cast<int>(layers_.size());
+  // Seeds: every layer's crack tips and the nodes nearing their threshold, with the segments
+  // ahead of them along their cracks.
+  std::vector<Vec2> seeds;
+  const VertexFans fans(mesh_, num_layers);
+  for (int l = 0; l < num_layers; ++l) {
+    const auto lu = static_cast<std::size_t>(l);
+    const Points3 stress = layer_stress(model_, state_.x, l);
+    const std::vector<Mat2> sep =
+        separation_tensors(mesh_, layers_[lu], stress, fracture_fields_[lu].transform,
+                           model_.materials[lu].elastic.thickness);
+    const std::vector<NodeFracture> nodes =
+        evaluate_nodes(mesh_, layers_[lu], fans, l, sep, fracture_fields_[lu].toughness,
+                       scene_.fracture.criterion);
+    add_refinement_seeds(mesh_, layers_[lu], nodes, crack_tips(mesh_, l), mo,
+                         kAheadEdges * mo.max_edge, seeds);
+  }
+  if (seeds.empty()) return;
+  SizingSpec h = remesh_sizing(mo, std::move(seeds));
+  // Nothing to do where the mesh is already as fine as the field asks.
+  if (oversized_faces(mesh_, h, 0.0) == 0) return;
+  TopologyOp op;
+  op.kind = TopologyOp::Kind::Remesh;
+  op.max_edge = mo.max_edge;
+  const double sin_min = std::sin(mo.min_angle_deg * M_PI / 180.0);
+  op.shape_bound_b = sin_min * sin_min;
+  op.sizing = std::move(h);
+  const int before = mesh_.num_vertices();
+  change_topology({op});
+  rebuild_solvers();
+  stats.refined = mesh_.num_vertices() - before;
+  check_finite("remesh");
 }
 
 void Simulation::fracture(FrameStats& stats) {
@@ -690,6 +733,10 @@ FrameStats Simulation::advance_frame() {
   FrameStats stats;
   stats.handle_forces.assign(handles_.size(), Vec3::Zero());
   const double dt = scene_.time.dt();
+  // RE_MESH (Algorithm 1): refine where cracks may start or grow.
+  const auto t_remesh = Clock::now();
+  if (scene_.mesh.adaptive && scene_.mesh.remesh && scene_.fracture.enabled) remesh(stats);
+  stats.remesh_ms = ms_since(t_remesh);
   const auto t_dyn = Clock::now();
   for (int k = 0; k < scene_.time.substeps; ++k) {
     const double t0 = (frame_ * scene_.time.substeps + k) * dt;
@@ -704,6 +751,8 @@ FrameStats Simulation::advance_frame() {
   stats.fracture_ms = ms_since(t_fracture);
   FrameStats m = measure();
   m.new_cuts = stats.new_cuts;
+  m.refined = stats.refined;
+  m.remesh_ms = stats.remesh_ms;
   m.relax_iterations = stats.relax_iterations;
   m.cut_log = std::move(stats.cut_log);
   m.fracture_ms = stats.fracture_ms;

@@ -87,6 +87,11 @@ class Simulation {
   /// until none is left or the frame's cap is reached; then the mesh is refined back to
   /// quality and strain-limited once more.
   void fracture(FrameStats& stats);
+  /// RE_MESH at the start of a frame: refines the triangulation where the sizing field of
+  /// the crack tips and the nodes nearing their threshold asks for smaller triangles, and
+  /// carries the state over (remesh/sizing.hpp). Frames with nothing to refine cost one
+  /// evaluation of the fracture tests.
+  void remesh(FrameStats& stats);
   void restore(const CheckpointData& c);
   /// Node n's world position at t = 0 (its layer offset along the sheet normal included).
   Vec3 rest_position(int node) const;
@@ -117,8 +122,8 @@ class Simulation {
   std::unique_ptr<Integrator> integrator_;
   std::unique_ptr<StrainLimiter> limiter_;
   SheetState state_;
-  std::vector<TextureField> toughness_texture_;  ///< per layer
-  std::vector<TextureField> angle_texture_;      ///< per layer
+  std::vector<TextureField> toughness_texture_;       ///< per layer
+  std::vector<TextureField> angle_texture_;           ///< per layer
   std::vector<LayerFractureFields> fracture_fields_;  ///< per layer, for mesh_
   std::vector<char> pinned_;
   std::vector<int> node_handle_;  ///< |N| handle holding the node, −1 if none

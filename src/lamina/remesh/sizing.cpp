@@ -1,0 +1,74 @@
+#include "lamina/remesh/sizing.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "lamina/mesh/mesh_edges.hpp"
+
+namespace lamina {
+
+std::vector<char> crack_tips(const MaterialMesh& mesh, int layer) {
+  const auto V = static_cast<std::size_t>(mesh.num_vertices());
+  std::vector<int> cuts(V, 0);
+  std::vector<char> boundary(V, 0);
+  for (const ConstrainedEdge& e : mesh.edges) {
+    for (int v : {e.va, e.vb}) {
+      if (e.kind == EdgeKind::Boundary) boundary[static_cast<std::size_t>(v)] = 1;
+      if (is_cut_in_layer(e, layer)) ++cuts[static_cast<std::size_t>(v)];
+    }
+  }
+  std::vector<char> tip(V, 0);
+  for (std::size_t v = 0; v < V; ++v) tip[v] = cuts[v] == 1 && !boundary[v] ? 1 : 0;
+  return tip;
+}
+
+void add_refinement_seeds(const MaterialMesh& mesh, const LayerTopology& topo,
+                          const std::vector<NodeFracture>& nodes, const std::vector<char>& tips,
+                          const MeshOptions& options, double ahead, std::vector<Vec2>& seeds) {
+  const double step = options.min_edge;
+  for (int n = 0; n < topo.num_nodes(); ++n) {
+    const NodeFracture& nf = nodes[static_cast<std::size_t>(n)];
+    const int v = topo.node_vertex[static_cast<std::size_t>(n)];
+    const bool tip = tips[static_cast<std::size_t>(v)] != 0;
+    if (!tip && !(nf.ratio >= options.refine_fraction)) continue;
+    const Vec2 origin = mesh.X.row(v);
+    seeds.push_back(origin);
+    // Ahead along the crack the node would start: where it will need the detail next. A
+    // tip under no load has no direction worth following.
+    if (!(nf.ratio > 0.0)) continue;
+    for (int r = 0; r < 2; ++r) {
+      const CrackRay& ray = nf.path.ray[static_cast<std::size_t>(r)];
+      if (!ray.used) continue;
+      const Vec2 dir = (r == 0 ? 1.0 : -1.0) * nf.path.direction;
+      for (double s = step; s <= ahead + 1e-12; s += step) seeds.push_back(origin + s * dir);
+    }
+  }
+}
+
+SizingSpec remesh_sizing(const MeshOptions& options, std::vector<Vec2> seeds) {
+  SizingSpec h;
+  h.h_max = options.max_edge;
+  h.h_min = options.min_edge;
+  h.gradation = options.gradation;
+  // One seed per point, in a fixed order: the field and the checkpoint do not depend on how
+  // often a point was added.
+  std::sort(seeds.begin(), seeds.end(), [](const Vec2& a, const Vec2& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
+  h.seeds = std::move(seeds);
+  return h;
+}
+
+int oversized_faces(const MaterialMesh& mesh, const SizingSpec& h, double slack) {
+  int count = 0;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const Vec2 a = mesh.X.row(mesh.F(f, 0)), b = mesh.X.row(mesh.F(f, 1)),
+               c = mesh.X.row(mesh.F(f, 2));
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    if (longest > h((a + b + c) / 3.0) * (1.0 + slack)) ++count;
+  }
+  return count;
+}
+
+}  // namespace lamina

@@ -1,0 +1,198 @@
+// RE_MESH's sizing field and the refinement it drives (paper §7): min_edge at the seeds, a
+// field no steeper than its gradation, crack tips found per layer, and a refinement that
+// meets the field, keeps every old vertex and every cut mark, and stops at keep_below in the
+// corners where cracks meet at small angles.
+#include "lamina/remesh/sizing.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "lamina/geometry/triangulation.hpp"
+#include "lamina/mesh/mesh_edges.hpp"
+
+namespace lamina {
+namespace {
+
+MeshOptions options() {
+  MeshOptions o;
+  o.max_edge = 0.08;
+  o.min_edge = 0.01;
+  o.gradation = 0.4;
+  return o;
+}
+
+TEST(Sizing, FieldIsMinEdgeAtItsSeedsCappedAndNoSteeperThanItsGradation) {
+  const MeshOptions o = options();
+  const SizingSpec h = remesh_sizing(o, {Vec2(0.2, 0.3), Vec2(0.7, 0.7), Vec2(0.2, 0.3)});
+  ASSERT_EQ(h.seeds.size(), 2u);  // the repeated seed is kept once
+  EXPECT_EQ(h(Vec2(0.2, 0.3)), o.min_edge);
+  EXPECT_EQ(h(Vec2(0.7, 0.7)), o.min_edge);
+  // 0.05 m from the nearest seed: min_edge + gradation · 0.05.
+  EXPECT_NEAR(h(Vec2(0.25, 0.3)), 0.01 + 0.4 * 0.05, 1e-15);
+  EXPECT_EQ(h(Vec2(5, 5)), o.max_edge);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.2, 1.2);
+  double steepest = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    const Vec2 p(u(rng), u(rng)), q(u(rng), u(rng));
+    steepest = std::max(steepest, std::abs(h(p) - h(q)) / (p - q).norm());
+  }
+  EXPECT_LE(steepest, o.gradation + 1e-12);
+  EXPECT_GT(steepest, 0.9 * o.gradation);  // the bound is reached, not just respected
+  // No seeds: max_edge everywhere.
+  EXPECT_EQ(remesh_sizing(o, {})(Vec2(0.2, 0.3)), o.max_edge);
+}
+
+Triangulation square(int layers, double edge) {
+  Domain d;
+  d.outline = {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1)};
+  Triangulation tri(d, layers);
+  RefineOptions ro;
+  ro.max_edge = edge;
+  tri.refine(ro);
+  return tri;
+}
+
+int vertex_at(const MaterialMesh& m, const Vec2& p) {
+  for (int v = 0; v < m.num_vertices(); ++v)
+    if ((Vec2(m.X.row(v)) - p).norm() < 1e-12) return v;
+  return -1;
+}
+
+TEST(Sizing, CrackTipsAreTheInteriorEndsOfEachLayersCuts) {
+  Triangulation tri = square(2, 0.1);
+  tri.insert_cut(Vec2(0.3, 0.5), Vec2(0.7, 0.5), 0b01, 1e-3);  // inside, layer 0
+  tri.insert_cut(Vec2(0.0, 0.2), Vec2(0.4, 0.2), 0b10, 1e-3);  // from the edge, layer 1
+  const MaterialMesh m = tri.extract();
+  const int a = vertex_at(m, Vec2(0.3, 0.5)), b = vertex_at(m, Vec2(0.7, 0.5));
+  const int c = vertex_at(m, Vec2(0.0, 0.2)), d = vertex_at(m, Vec2(0.4, 0.2));
+  ASSERT_TRUE(a >= 0 && b >= 0 && c >= 0 && d >= 0);
+  const std::vector<char> t0 = crack_tips(m, 0), t1 = crack_tips(m, 1);
+  int tips0 = 0, tips1 = 0;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    tips0 += t0[static_cast<std::size_t>(v)];
+    tips1 += t1[static_cast<std::size_t>(v)];
+  }
+  EXPECT_EQ(tips0, 2);
+  EXPECT_TRUE(t0[static_cast<std::size_t>(a)] && t0[static_cast<std::size_t>(b)]);
+  EXPECT_EQ(tips1, 1);  // the end on the sheet's edge is no tip
+  EXPECT_TRUE(t1[static_cast<std::size_t>(d)] && !t1[static_cast<std::size_t>(c)]);
+}
+
+// Two cracks from one point 4° apart, the case that made plain Delaunay refinement pack
+// ever smaller triangles into the corner.
+struct Fan {
+  Triangulation tri = square(1, 0.08);
+  Fan() {
+    const Vec2 o(0.3, 0.5);
+    for (double deg : {0.0, 4.0}) {
+      const double a = deg * M_PI / 180.0;
+      tri.insert_cut(o, o + 0.4 * Vec2(std::cos(a), std::sin(a)), 1u, 1e-3);
+    }
+  }
+};
+
+SizingSpec fan_field(const MaterialMesh& m) {
+  std::vector<Vec2> seeds;
+  const std::vector<char> tips = crack_tips(m, 0);
+  for (int v = 0; v < m.num_vertices(); ++v)
+    if (tips[static_cast<std::size_t>(v)]) seeds.push_back(m.X.row(v));
+  seeds.push_back(Vec2(0.3, 0.5));
+  return remesh_sizing(options(), seeds);
+}
+
+double shortest_edge(const MaterialMesh& m) {
+  double s = 1e300;
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      s = std::min(s, (Vec2(m.X.row(m.F(f, k))) - Vec2(m.X.row(m.F(f, (k + 1) % 3)))).norm());
+  return s;
+}
+
+double cut_length(const MaterialMesh& m) {
+  double len = 0.0;
+  for (const ConstrainedEdge& e : m.edges)
+    if (is_cut_in_layer(e, 0)) len += (Vec2(m.X.row(e.va)) - Vec2(m.X.row(e.vb))).norm();
+  return len;
+}
+
+TEST(Remesh, RefinementMeetsTheFieldKeepsOldVerticesAndMarksAndStopsAtKeepBelow) {
+  Fan fan;
+  const MaterialMesh before = fan.tri.extract();
+  const SizingSpec h = fan_field(before);
+  ASSERT_GT(oversized_faces(before, h, 0.0), 10);
+  RefineOptions ro;
+  ro.max_edge = 0.08;
+  ro.keep_below = 0.5 * h.h_min;
+  fan.tri.refine(ro, [&](const Vec2& p) { return h(p); });
+  const MaterialMesh after = fan.tri.extract();
+  EXPECT_GT(after.num_faces(), before.num_faces() + 100);
+  // Every triangle meets the field at its centroid.
+  EXPECT_EQ(oversized_faces(after, h, 1e-9), 0);
+  // Old vertices stay where they were, by id, bit for bit; the area is the square's.
+  std::map<std::int64_t, Vec2> old;
+  for (int v = 0; v < before.num_vertices(); ++v)
+    old[before.vertex_id[static_cast<std::size_t>(v)]] = before.X.row(v);
+  int kept = 0;
+  for (int v = 0; v < after.num_vertices(); ++v) {
+    const auto it = old.find(after.vertex_id[static_cast<std::size_t>(v)]);
+    if (it == old.end()) continue;
+    ++kept;
+    EXPECT_TRUE(Vec2(after.X.row(v)) == it->second) << "vertex " << it->first << " moved";
+  }
+  EXPECT_EQ(kept, before.num_vertices());
+  EXPECT_NEAR(after.total_area(), 1.0, 1e-12);
+  // The cuts are split, not lost: their pieces still add up to the two 0.4 m cracks.
+  EXPECT_NEAR(cut_length(after), 0.8, 1e-9);
+  EXPECT_NEAR(cut_length(before), 0.8, 1e-9);
+  // The √2 bound holds for every triangle not finer than keep_below; the others lie in the
+  // narrow wedge between the two cracks, and are few.
+  int exempt = 0;
+  for (int f = 0; f < after.num_faces(); ++f) {
+    double angle = M_PI, shortest = 1e300;
+    for (int k = 0; k < 3; ++k) {
+      const Vec2 p = after.X.row(after.F(f, k)), q = after.X.row(after.F(f, (k + 1) % 3)),
+                 r = after.X.row(after.F(f, (k + 2) % 3));
+      shortest = std::min(shortest, (q - p).norm());
+      angle = std::min(
+          angle, std::acos(std::clamp((q - p).normalized().dot((r - p).normalized()), -1.0, 1.0)));
+    }
+    if (shortest < ro.keep_below) {
+      ++exempt;
+      continue;
+    }
+    EXPECT_GE(angle * 180.0 / M_PI, 20.7 - 1e-6) << "face " << f;
+  }
+  EXPECT_LT(exempt, after.num_faces() / 10);
+  // Refinement made no edge shorter than the cuts already had, or than keep_below where the
+  // 4° wedge is keep_below wide.
+  EXPECT_GE(shortest_edge(after),
+            std::min(shortest_edge(before), ro.keep_below * std::sin(4.0 * M_PI / 180.0)));
+}
+
+TEST(Remesh, KeepBelowSparesTheNarrowWedgeBetweenCracks) {
+  // The control: without keep_below the same field splits the wedge's skinny triangles for
+  // their shape too, and makes more of them.
+  Fan plain, kept;
+  const SizingSpec h = fan_field(plain.tri.extract());
+  RefineOptions ro;
+  ro.max_edge = 0.08;
+  plain.tri.refine(ro, [&](const Vec2& p) { return h(p); });
+  ro.keep_below = 0.5 * h.h_min;
+  kept.tri.refine(ro, [&](const Vec2& p) { return h(p); });
+  const MaterialMesh a = plain.tri.extract(), b = kept.tri.extract();
+  EXPECT_GT(a.num_faces(), b.num_faces() + 50);
+}
+
+TEST(Remesh, ANegativeKeepBelowIsRefused) {
+  Triangulation tri = square(1, 0.2);
+  RefineOptions ro;
+  ro.keep_below = -1.0;
+  EXPECT_THROW(tri.refine(ro), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace lamina

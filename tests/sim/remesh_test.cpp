@@ -1,0 +1,87 @@
+// RE_MESH in a whole run (mesh.remesh): the notched plate refines around its crack tip as it
+// tears, every frame's refinement is in the topology log, and a run resumed from a checkpoint
+// replays it to the same bytes.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "lamina/scene/scene_io.hpp"
+#include "lamina/sim/simulation.hpp"
+#include "support/test_support.hpp"
+
+namespace lamina {
+namespace {
+
+Scene remeshed_plate(int frames) {
+  Scene s = load_scene(test::source_dir() / "scenes" / "notched_plate.json");
+  s.mesh.remesh = true;
+  s.time.frames = frames;
+  return s;
+}
+
+TEST(Remesh, NotchedPlateRefinesAtItsTipAndResumesToTheSameBytes) {
+  const Scene scene = remeshed_plate(12);
+  Points3 x1;
+  MaterialMesh m1;
+  int refined = 0, cuts = 0, refining_frames = 0;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    Simulation sim(scene);
+    const int start = sim.mesh().num_vertices();
+    for (int f = 0; f < scene.time.frames; ++f) {
+      const int before = sim.mesh().num_vertices();
+      const FrameStats s = sim.advance_frame();
+      refined += s.refined;
+      refining_frames += s.refined > 0 ? 1 : 0;
+      cuts += s.new_cuts;
+      // Cuts add their own vertices; what refinement adds is counted apart.
+      EXPECT_GE(sim.mesh().num_vertices(), before + s.refined);
+      if (s.refined == 0) EXPECT_LT(s.remesh_ms, 50.0);
+    }
+    x1 = sim.state().x;
+    m1 = sim.mesh();
+    EXPECT_GT(m1.num_vertices(), start + refined - 1);
+  }
+  EXPECT_GT(refined, 20);
+  EXPECT_GE(refining_frames, 3);
+  EXPECT_GT(cuts, 3);
+  // Every face within 1 cm of the notch tip (0.08, 0.2), where the crack starts, is at
+  // min_edge (plus gradation · 1 cm) or finer by the end.
+  int near_tip = 0;
+  for (int f = 0; f < m1.num_faces(); ++f) {
+    const Vec2 a = m1.X.row(m1.F(f, 0)), b = m1.X.row(m1.F(f, 1)), c = m1.X.row(m1.F(f, 2));
+    if (((a + b + c) / 3.0 - Vec2(0.08, 0.2)).norm() > 0.01) continue;
+    ++near_tip;
+    EXPECT_LE(std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()}),
+              (scene.mesh.min_edge + scene.mesh.gradation * 0.01) * (1 + 1e-9));
+  }
+  EXPECT_GT(near_tip, 8);
+  CheckpointData ckpt;
+  {
+    tbb::global_control two(tbb::global_control::max_allowed_parallelism, 2);
+    Simulation sim(scene);
+    for (int f = 0; f < 7; ++f) sim.advance_frame();
+    ckpt = sim.checkpoint("h");
+    for (int f = 7; f < scene.time.frames; ++f) sim.advance_frame();
+    EXPECT_TRUE(sim.state().x == x1) << "1 and 2 threads differ";
+  }
+  int remesh_ops = 0;
+  for (const TopologyOp& op : ckpt.topology) remesh_ops += op.kind == TopologyOp::Kind::Remesh;
+  EXPECT_GE(remesh_ops, 1);
+  Simulation resumed(scene, ckpt);
+  for (int f = 7; f < scene.time.frames; ++f) resumed.advance_frame();
+  ASSERT_EQ(resumed.state().x.rows(), x1.rows());
+  EXPECT_TRUE(resumed.state().x == x1) << "the resumed run differs";
+  EXPECT_EQ(resumed.mesh().F, m1.F);
+}
+
+TEST(Remesh, IsOffByDefaultAndThenAddsNothing) {
+  Scene s = load_scene(test::source_dir() / "scenes" / "notched_plate.json");
+  EXPECT_FALSE(s.mesh.remesh);
+  Simulation sim(s);
+  int refined = 0;
+  for (int f = 0; f < 9; ++f) refined += sim.advance_frame().refined;
+  EXPECT_EQ(refined, 0);
+}
+
+}  // namespace
+}  // namespace lamina
