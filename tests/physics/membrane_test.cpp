@@ -92,6 +92,41 @@ TEST(Membrane, WarpedStiffnessApproximatesJacobianUnderSmallStrain) {
   EXPECT_GT(err, 1e-6);  // and it is an approximation: the term is really dropped
 }
 
+TEST(Membrane, StressStiffnessIsWhatTheWarpedOneMissesAcrossTheSheet) {
+  // A triangle stretched 1 % along u, its corner 1 then pushed out of the plane: K̂ has no
+  // stiffness across the sheet, the stress stiffness has the string's. Against the true
+  // Jacobian (finite differences) along the normal, K̂ alone is wholly wrong and K̂ + K_σ right.
+  const Tri t{{Vec2(0, 0), Vec2(0.01, 0), Vec2(0, 0.01)}};
+  const MembraneRest r = membrane_rest(t.X[0], t.X[1], t.X[2], kPaper);
+  Eigen::Matrix<double, 9, 1> q;
+  q << 0, 0, 0, 0.0101, 0, 0, 0, 0.01, 0;
+  MembraneKinematics k;
+  membrane_force(q.segment<3>(0), q.segment<3>(3), q.segment<3>(6), r, kPaper, &k);
+  const Eigen::Matrix<double, 9, 9> Kh = membrane_stiffness(k.R, r);
+  const Eigen::Matrix<double, 9, 9> Kg = membrane_stress_stiffness(k, r, kPaper);
+  Eigen::Matrix<double, 9, 1> dz = Eigen::Matrix<double, 9, 1>::Zero();
+  dz(5) = 1e-7;  // corner 1 along z
+  const Eigen::VectorXd df = -(force_of(q + dz, r) - force_of(q - dz, r)) / 2.0;
+  const Eigen::VectorXd with = (Kh + Kg) * dz, without = Kh * dz;
+  EXPECT_LT((with - df).norm(), 0.01 * df.norm());
+  EXPECT_GT((without - df).norm(), 0.99 * df.norm());
+  // By hand: σ_uu = E/(1 − ν²)·0.01 (plane stress, ε_vv = 0), g₁ = (100, 0)/m, A = 5e-5 m²;
+  // block (1, 1) is A·d·σ_uu·100² on the diagonal, and nothing acts along v (σ_vv ≥ 0 is
+  // the Poisson part ν σ_uu).
+  const double suu = 1.75e6 / (1 - 0.18 * 0.18) * 0.01;
+  EXPECT_NEAR(Kg(3, 3), 5e-5 * 0.25e-3 * suu * 1e4, 1e-9 * Kg(3, 3));
+  EXPECT_EQ(Kg(3, 4), 0.0);
+  // Symmetric, semidefinite, and zero for a triangle that is only compressed.
+  EXPECT_LT((Kg - Kg.transpose()).norm(), 1e-15 * Kg.norm());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eig(Kg);
+  EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-12 * Kg.norm());
+  Eigen::Matrix<double, 9, 1> squeezed;
+  squeezed << 0, 0, 0, 0.0099, 0, 0, 0, 0.0099, 0;
+  membrane_force(squeezed.segment<3>(0), squeezed.segment<3>(3), squeezed.segment<3>(6), r, kPaper,
+                 &k);
+  EXPECT_EQ(membrane_stress_stiffness(k, r, kPaper).norm(), 0.0);
+}
+
 TEST(Membrane, WarpedStiffnessIsSymmetricPositiveSemidefinite) {
   for (const Tri& t : {kNormal, kSliver}) {
     const MembraneRest r = membrane_rest(t.X[0], t.X[1], t.X[2], kPaper);

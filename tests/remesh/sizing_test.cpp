@@ -11,6 +11,7 @@
 #include <random>
 
 #include "lamina/geometry/triangulation.hpp"
+#include "lamina/mesh/layer_topology.hpp"
 #include "lamina/mesh/mesh_edges.hpp"
 
 namespace lamina {
@@ -185,6 +186,47 @@ TEST(Remesh, KeepBelowSparesTheNarrowWedgeBetweenCracks) {
   kept.tri.refine(ro, [&](const Vec2& p) { return h(p); });
   const MaterialMesh a = plain.tri.extract(), b = kept.tri.extract();
   EXPECT_GT(a.num_faces(), b.num_faces() + 50);
+}
+
+TEST(Remesh, ACutInLayer1LeavesLayer0JoinedBeforeAndAfterRefinement) {
+  // A crack across the middle of a two-layer sheet, cut in layer 1 only: layer 1 splits into
+  // two pieces along it, layer 0 keeps one node per vertex, and refinement (which splits the
+  // crack's edges) changes neither.
+  Triangulation tri = square(2, 0.08);
+  tri.insert_cut(Vec2(0.0, 0.5), Vec2(1.0, 0.5), 0b10, 1e-3);
+  int crack_vertices = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    const MaterialMesh m = tri.extract();
+    const LayerTopology l0 = build_layer_topology(m, 0), l1 = build_layer_topology(m, 1);
+    // Vertices on the crack, its ends on the sheet's edge included (the cut bends through
+    // vertices within the snap distance, so they are found by their edges, not by y = 0.5).
+    std::vector<char> touched(static_cast<std::size_t>(m.num_vertices()), 0);
+    for (const ConstrainedEdge& e : m.edges) {
+      if (!is_cut_in_layer(e, 1)) continue;
+      EXPECT_FALSE(is_cut_in_layer(e, 0));
+      touched[static_cast<std::size_t>(e.va)] = touched[static_cast<std::size_t>(e.vb)] = 1;
+    }
+    int on_crack = 0;
+    for (char t : touched) on_crack += t;
+    // The cut itself adds its two ends (and the vertices it snaps through); refinement then
+    // splits its edges near the middle, where the field asks for min_edge.
+    ASSERT_GE(on_crack, pass == 0 ? 2 : crack_vertices + 10);
+    crack_vertices = on_crack;
+    EXPECT_EQ(l0.num_nodes(), m.num_vertices()) << "pass " << pass;
+    EXPECT_EQ(count_fragments(m, l0), 1);
+    // Each crack vertex has a node on either side in layer 1.
+    EXPECT_EQ(l1.num_nodes(), m.num_vertices() + on_crack) << "pass " << pass;
+    EXPECT_EQ(count_fragments(m, l1), 2);
+    if (pass == 0) {
+      const SizingSpec h = remesh_sizing(options(), {Vec2(0.5, 0.5)});
+      RefineOptions ro;
+      ro.max_edge = 0.08;
+      ro.keep_below = 0.5 * h.h_min;
+      const int before = m.num_vertices();
+      tri.refine(ro, [&](const Vec2& p) { return h(p); });
+      ASSERT_GT(tri.extract().num_vertices(), before + 20);
+    }
+  }
 }
 
 TEST(Remesh, ANegativeKeepBelowIsRefused) {

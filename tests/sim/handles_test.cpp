@@ -11,12 +11,16 @@ namespace {
 // Two layers of paper, 0.2 m × 0.1 m, with a handle over the strip y ≥ 0.09 that holds the
 // layers `layers` (JSON). The adhesive springs are made too weak to carry anything
 // (1e-6 N/m: 1e-8 N at a 1 cm stretch, against a node weight of 3e-4 N) and their limits
-// too wide to act ([0.001, 1000] × the gap: layer 0, on top, falls through layer 1 when
-// that one is held), so an unheld layer falls freely; no damping or drag, so
-// that free fall is exactly backward Euler's: after n steps z = ½ g Δt² n(n + 1).
-Scene two_layer_scene(const std::string& layers) {
+// too wide to act ([0.001, 1000] × the gap), so an unheld layer falls freely; no damping or
+// drag, so that free fall is exactly backward Euler's: after n steps z = ½ g Δt² n(n + 1).
+// Gravity points from the held layer to the free one (`gravity_z` < 0 for layer 0 held, > 0
+// for layer 1 held): the free layer falls away from the held one instead of through it,
+// which the layer ordering rule would stop (docs/layers.md).
+Scene two_layer_scene(const std::string& layers, double gravity_z = -9.81) {
   return test::scene_from(R"({
     "version": 1, "fracture": { "enabled": false }, "time": { "frames": 5 },
+    "gravity": [0, 0, )" + std::to_string(gravity_z) +
+                          R"(],
     "materials": { "paper": { "rayleigh_alpha": 0, "air_drag": 1 } },
     "sheet": { "size": [0.2, 0.1], "layers": [ { "material": "paper" }, { "material": "paper" } ],
                "spring_stiffness": 1e-6, "spring_limit": [0.001, 1000] },
@@ -38,8 +42,9 @@ std::vector<Strip> run_and_classify(const Scene& scene) {
   Simulation sim(scene);
   const Points3 x0 = sim.state().x;
   for (int f = 0; f < scene.time.frames; ++f) sim.advance_frame();
-  const double n = scene.time.frames * scene.time.substeps, dt = scene.time.dt(), g = -9.81;
-  const double fall = 0.5 * g * dt * dt * n * (n + 1);  // −0.139 m
+  const double n = scene.time.frames * scene.time.substeps, dt = scene.time.dt(),
+               g = scene.gravity.z();
+  const double fall = 0.5 * g * dt * dt * n * (n + 1);  // ∓0.139 m
   std::vector<Strip> strips(2);
   for (int i = 0; i < sim.model().num_nodes(); ++i) {
     if (sim.mesh().X(sim.model().node_vertex[i], 1) < 0.09) continue;
@@ -67,9 +72,10 @@ void expect_only_layer_held(const std::vector<Strip>& s, int held) {
 }
 
 TEST(Handles, AHandleOnLayerOneHoldsOnlyLayerOne) {
-  const std::vector<Strip> s = run_and_classify(two_layer_scene("[1]"));
+  const std::vector<Strip> s = run_and_classify(two_layer_scene("[1]", 9.81));
   // Every layer-1 node of the strip stays put, bit for bit; every layer-0 node beside it
-  // falls the 0.139 m of a free body (to 1 µm: the springs' pull is 1e-6 of gravity).
+  // rises the 0.139 m of a free body under upward gravity (to 1 µm: the springs' pull is 1e-6
+  // of gravity).
   expect_only_layer_held(s, 1);
 }
 

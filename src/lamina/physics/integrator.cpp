@@ -143,6 +143,14 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
           A_.block(blocks[static_cast<std::size_t>(3 * i + j)]) +=
               scale * Ke.block<3, 3>(3 * i, 3 * j);
       }
+      if (opt.stress_stiffness) {
+        // The stress stiffness joins the elastic Jacobian (Δt²), not the Rayleigh damping.
+        const Eigen::Matrix<double, 9, 9> Kg = membrane_stress_stiffness(kin, el.rest, lm.elastic);
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j)
+            A_.block(blocks[static_cast<std::size_t>(3 * i + j)]) +=
+                (dt * dt) * Kg.block<3, 3>(3 * i, 3 * j);
+      }
       stress_.row(e) = membrane_stress(kin, lm.elastic).transpose();
       stretch_[static_cast<std::size_t>(e)] = kin.singular_values.x();
     });

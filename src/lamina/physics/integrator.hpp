@@ -58,6 +58,8 @@ struct StepOptions {
   double dt = 1.0 / 300.0;
   Vec3 gravity{0.0, 0.0, -9.81};
   bool implicit_bending = true;
+  /// Add membrane_stress_stiffness to the Jacobian of the elastic forces.
+  bool stress_stiffness = false;
   double pcg_tolerance = 1e-6;
   int pcg_max_iterations = 2000;
   PreconditionerKind preconditioner = PreconditionerKind::Amg;

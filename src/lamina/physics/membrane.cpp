@@ -1,6 +1,8 @@
 #include "lamina/physics/membrane.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <array>
 #include <cmath>
 
 namespace lamina {
@@ -122,6 +124,32 @@ Eigen::Matrix<double, 9, 1> membrane_force(const Vec3& x0, const Vec3& x1, const
   f.segment<3>(6) = H.col(1);
   f.segment<3>(0) = -H.col(0) - H.col(1);
   return f;
+}
+
+Eigen::Matrix<double, 9, 9> membrane_stress_stiffness(const MembraneKinematics& k,
+                                                      const MembraneRest& rest,
+                                                      const PlaneStress& m) {
+  const Vec3 s = membrane_stress(k, m);
+  Mat2 sigma;
+  sigma << s(0), s(2), s(2), s(1);
+  const Eigen::SelfAdjointEigenSolver<Mat2> eig(sigma);
+  const Vec2 tensile = eig.eigenvalues().cwiseMax(0.0);
+  Eigen::Matrix<double, 9, 9> Kg = Eigen::Matrix<double, 9, 9>::Zero();
+  if (!(tensile.maxCoeff() > 0.0)) return Kg;
+  const Mat2 plus = eig.eigenvectors() * tensile.asDiagonal() * eig.eigenvectors().transpose();
+  // Shape-function gradients: rows 0 and 1 of Dm⁻¹ for corners 1 and 2, minus their sum for 0.
+  std::array<Vec2, 3> g;
+  g[1] = rest.Dm_inv.row(0).transpose();
+  g[2] = rest.Dm_inv.row(1).transpose();
+  g[0] = -g[1] - g[2];
+  const double scale = m.thickness * rest.area;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      const double c =
+          scale * g[static_cast<std::size_t>(a)].dot(plus * g[static_cast<std::size_t>(b)]);
+      Kg.block<3, 3>(3 * a, 3 * b) = c * Mat3::Identity();
+    }
+  return Kg;
 }
 
 Eigen::Matrix<double, 9, 9> membrane_stiffness(const Mat32& R, const MembraneRest& rest) {

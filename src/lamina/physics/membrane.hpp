@@ -55,4 +55,16 @@ Eigen::Matrix<double, 9, 1> membrane_force(const Vec3& x0, const Vec3& x1, const
 /// Warped stiffness K̂ = R K Rᵀ (9×9, symmetric positive semidefinite).
 Eigen::Matrix<double, 9, 9> membrane_stiffness(const Mat32& R, const MembraneRest& rest);
 
+/// Stress stiffness of the stretched triangle: block (a, b) is A·d·(g_aᵀ σ⁺ g_b)·I₃, with g
+/// the corners' shape-function gradients in the material frame and σ⁺ the tensile part of
+/// the material-frame stress (9×9, symmetric positive semidefinite). It is the part of the
+/// force's derivative that K̂ leaves out: the turning of R. Under tension it is what makes a
+/// sheet resist bending out of its plane like a string. Without it that resistance is
+/// integrated explicitly, and a stretched thin sheet goes unstable once Δt passes about h/c,
+/// with h the edge length and c = √(T/(ρd)) its transverse wave speed. Compression is
+/// dropped so that the matrix stays semidefinite.
+Eigen::Matrix<double, 9, 9> membrane_stress_stiffness(const MembraneKinematics& k,
+                                                      const MembraneRest& rest,
+                                                      const PlaneStress& m);
+
 }  // namespace lamina

@@ -102,6 +102,9 @@ struct SolverOptions {
   Vec2 strain_limit{0.9, 1.1};       ///< in-plane singular values are clamped to this range
   double bend_limit_deg = 150.0;     ///< hinges may not fold past this dihedral angle
   int strain_limit_iterations = 16;  ///< sweeps at most; they stop when nothing moves
+  /// Add the membrane's stress stiffness to the velocity solve (docs/dynamics.md): needed for
+  /// thin sheets under tension at large Δt, costly on torn sheets full of slivers.
+  bool stress_stiffness = false;
 };
 
 struct TimeOptions {

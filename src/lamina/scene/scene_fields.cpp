@@ -365,6 +365,9 @@ SpecPtr<SolverOptions> solver_spec() {
             "deg", "hinges may not fold past this dihedral angle"),
       field("strain_limit_iterations", &SolverOptions::strain_limit_iterations,
             integer(at_least(0)), "", "passes of the strain limiter per substep"),
+      field("stress_stiffness", &SolverOptions::stress_stiffness, boolean(), "",
+            "add the membrane's stress stiffness to the velocity solve (stretched thin or "
+            "layered sheets; docs/dynamics.md)"),
   };
   return spec;
 }

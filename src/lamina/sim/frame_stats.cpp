@@ -23,6 +23,7 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
   j["relax_iterations"] = s.relax_iterations;
   j["fragments"] = s.fragments;
   j["springs_alive"] = s.springs_alive;
+  j["springs_alive_by_pair"] = s.springs_alive_by_pair;
   j["pcg_iterations"] = s.pcg_iterations;
   j["pcg_unconverged"] = s.pcg_unconverged;
   j["kinetic_energy"] = s.kinetic_energy;
@@ -32,6 +33,7 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
   j["min_stretch"] = s.min_stretch;
   j["contacts"] = s.contacts;
   j["contact_limit_conflicts"] = s.contact_limit_conflicts;
+  j["layer_swaps"] = s.layer_swaps;
   auto& hf = j["handle_forces"] = nlohmann::ordered_json::array();
   for (const Vec3& f : s.handle_forces) hf.push_back(vec(f));
   auto& ob = j["obstacles"] = nlohmann::ordered_json::array();

@@ -36,6 +36,8 @@ struct FrameStats {
   std::vector<CutRecord> cut_log;  ///< this frame's cracks (not in stats.jsonl: log.txt)
   std::vector<int> fragments;      ///< connected pieces per layer
   int springs_alive = 0;
+  /// Alive springs between layers l and l + 1, for each l (one fewer than the layers).
+  std::vector<int> springs_alive_by_pair;
   long pcg_iterations = 0;  ///< summed over the frame's substeps
   int pcg_unconverged = 0;  ///< substeps whose solve stopped at the iteration cap
   double kinetic_energy = 0.0;
@@ -49,6 +51,8 @@ struct FrameStats {
   /// Triangles that contact left past the stretch bound (summed over the frame's substeps):
   /// where contact and strain limiting cannot both hold, contact wins, no body passes.
   int contact_limit_conflicts = 0;
+  /// Springs whose nodes the ordering rule swapped back, summed over the frame's substeps.
+  int layer_swaps = 0;
 };
 
 /// The stats line as JSON (keys in the contract's order, numbers as computed).

@@ -15,6 +15,7 @@
 #include "lamina/fracture/stress_relaxation.hpp"
 #include "lamina/geometry/obj_reader.hpp"
 #include "lamina/mesh/mesh_edges.hpp"
+#include "lamina/physics/layer_order.hpp"
 #include "lamina/remesh/sizing.hpp"
 #include "lamina/scene/scene_io.hpp"
 #include "lamina/sim/keyframes.hpp"
@@ -597,6 +598,7 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
   so.dt = dt;
   so.gravity = scene_.gravity;
   so.implicit_bending = scene_.solver.bending == SolverOptions::Bending::Implicit;
+  so.stress_stiffness = scene_.solver.stress_stiffness;
   so.pcg_tolerance = scene_.solver.pcg_tolerance;
   so.pcg_max_iterations = scene_.solver.pcg_max_iterations;
   Points3 reaction;
@@ -719,6 +721,9 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
   check_finite("collisions");
   stats.contact_limit_conflicts += count_conflicts(touched);
 
+  // Layers in order (paper §8): a spring pointing against its nodes' normal swaps them back.
+  stats.layer_swaps += order_layers(model_, pinned_, state_.x, state_.v);
+
   // Springs stretched past the break ratio break for good.
   for (Spring& s : model_.springs) {
     if (s.alive &&
@@ -761,6 +766,7 @@ FrameStats Simulation::advance_frame() {
   m.handle_forces = stats.handle_forces;
   m.contacts = stats.contacts;
   m.contact_limit_conflicts = stats.contact_limit_conflicts;
+  m.layer_swaps = stats.layer_swaps;
   m.dynamics_ms = stats.dynamics_ms;
   m.wall_ms = ms_since(t_frame);
   return m;
@@ -779,7 +785,14 @@ FrameStats Simulation::measure() const {
     s.cuts.push_back(cuts);
     s.fragments.push_back(count_fragments(mesh_, layers_[static_cast<std::size_t>(l)]));
   }
-  for (const Spring& sp : model_.springs) s.springs_alive += sp.alive ? 1 : 0;
+  s.springs_alive_by_pair.assign(static_cast<std::size_t>(std::max(0, model_.num_layers() - 1)), 0);
+  for (const Spring& sp : model_.springs) {
+    if (!sp.alive) continue;
+    ++s.springs_alive;
+    const int upper = std::min(model_.node_layer[static_cast<std::size_t>(sp.a)],
+                               model_.node_layer[static_cast<std::size_t>(sp.b)]);
+    ++s.springs_alive_by_pair[static_cast<std::size_t>(upper)];
+  }
   s.kinetic_energy =
       0.5 * parallel_sum(model_.num_nodes(), [&](std::ptrdiff_t n) {
         return model_.mass[static_cast<std::size_t>(n)] * state_.v.row(n).squaredNorm();

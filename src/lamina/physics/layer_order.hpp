@@ -1,0 +1,31 @@
+#pragma once
+/// The ordering rule between layers (paper §8): an adhesive spring runs from its node in the
+/// lower layer (b) to its node in the upper layer (a), along the sheet's normal. Where a
+/// spring points against the average normal of its two nodes, the layers have passed
+/// through each other there, and its two nodes are swapped back. This keeps layers in order
+/// without collision tests between them.
+#include <vector>
+
+#include "lamina/core/types.hpp"
+#include "lamina/physics/sheet_model.hpp"
+
+namespace lamina {
+
+/// Unit normal at every node: the area-weighted sum of the normals of the node's elements,
+/// oriented as the material's counter-clockwise faces are (|N|×3; zero for a node of no
+/// element or of a fully degenerate ring).
+Points3 node_normals(const SheetModel& model, const Points3& x);
+
+/// Applies the ordering rule to every alive spring whose nodes are both free: where
+/// (x_a − x_b)·(n_a + n_b) < 0, the two nodes exchange positions, and both take the pair's
+/// mass-weighted mean velocity. The exchange restores the order; the common velocity keeps
+/// the pair's momentum exactly and stops the motion that carried them through each other
+/// (an inelastic collision of the two layers at that point). Returns how many springs were
+/// swapped. Springs are visited in order, each once.
+int order_layers(const SheetModel& model, const std::vector<char>& pinned, Points3& x, Points3& v);
+
+/// Alive springs that point against the average normal of their nodes: 0 after order_layers
+/// (for springs whose nodes are free).
+int springs_out_of_order(const SheetModel& model, const Points3& x);
+
+}  // namespace lamina

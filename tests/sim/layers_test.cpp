@@ -1,0 +1,53 @@
+// Several layers in whole runs (paper §8, Figure 2a): attached layers pulled in-plane act as
+// one sheet of their summed thickness, and no spring breaks doing it.
+#include <gtest/gtest.h>
+
+#include "sim_fixture.hpp"
+
+namespace lamina {
+namespace {
+
+TEST(Layers, TwoAttachedLayersPullLikeOneSheetOfTheirSummedThickness) {
+  // The uniaxial strip of KnownAnswers (0.5 m × 0.05 m, whole end columns held, the right end
+  // moved 5 mm), made of two paper layers of half the thickness each, held in both layers.
+  // The steady pull is E (d/2 + d/2) W ε: the same as one layer of thickness d. It needs the
+  // stress stiffness: without it the stretched pair goes out of its plane at frame 13 and the
+  // pull falls to 0.55 of this (docs/dynamics.md).
+  const double E = 1.75e6, d = 0.25e-3, W = 0.05, L = 0.5, delta = 0.005;
+  const Scene scene = test::scene_from(R"({
+    "version": 1, "fracture": { "enabled": false }, "name": "stretch2", "gravity": [0, 0, 0],
+    "time": { "fps": 30, "substeps": 10, "frames": 45 },
+    "materials": { "half": { "youngs_modulus": 1.75e6, "thickness": 0.000125, "poisson_ratio": 0.18 } },
+    "sheet": { "size": [0.5, 0.05], "layers": [ { "material": "half" }, { "material": "half" } ] },
+    "mesh": { "max_edge": 0.0125, "min_edge": 0.0125 },
+    "solver": { "pcg_tolerance": 1e-8, "stress_stiffness": true },
+    "handles": [
+      { "region": { "box": [[-0.001, -0.001], [0.0001, 0.051]] } },
+      { "region": { "box": [[0.4999, -0.001], [0.501, 0.051]] },
+        "keyframes": [ { "t": 0, "translate": [0, 0, 0] }, { "t": 0.5, "translate": [0.005, 0, 0] } ] }
+    ]
+  })");
+  Simulation sim(scene);
+  ASSERT_EQ(sim.model().num_layers(), 2);
+  const int springs = static_cast<int>(sim.model().springs.size());
+  ASSERT_GT(springs, 100);
+  FrameStats st;
+  for (int f = 0; f < scene.time.frames; ++f) st = sim.advance_frame();
+  const double expected = E * d * W * (delta / L);
+  ASSERT_EQ(st.handle_forces.size(), 2u);
+  EXPECT_NEAR(st.handle_forces[1].x() / expected, 1.0, 0.03);
+  EXPECT_NEAR(st.handle_forces[0].x() / expected, -1.0, 0.03);
+  std::printf("pull %.5f N, expected %.5f N (ratio %.4f)\n", st.handle_forces[1].x(), expected,
+              st.handle_forces[1].x() / expected);
+  EXPECT_EQ(st.springs_alive, springs);
+  EXPECT_EQ(st.layer_swaps, 0);
+  // The layers stay one gap apart: every spring within the limiter's bounds.
+  const double gap = scene.sheet.layer_gap;
+  for (const Spring& s : sim.model().springs) {
+    const double len = (sim.state().x.row(s.a) - sim.state().x.row(s.b)).norm();
+    EXPECT_NEAR(len / gap, 1.0, 0.2 + 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace lamina
