@@ -267,6 +267,16 @@ std::vector<std::int64_t> Simulation::change_topology(const std::vector<Topology
   return ids;
 }
 
+std::vector<NodeFracture> Simulation::fracture_tests(int layer, const VertexFans& fans) const {
+  const auto lu = static_cast<std::size_t>(layer);
+  const Points3 stress = layer_stress(model_, state_.x, layer);
+  const std::vector<Mat2> sep =
+      separation_tensors(mesh_, layers_[lu], stress, fracture_fields_[lu].transform,
+                         model_.materials[lu].elastic.thickness);
+  return evaluate_nodes(mesh_, layers_[lu], fans, layer, sep, fracture_fields_[lu].toughness,
+                        scene_.fracture.criterion);
+}
+
 void Simulation::remesh(FrameStats& stats) {
   const MeshOptions& mo = scene_.mesh;
   const int num_layers = static_cast<int>(layers_.size());
@@ -275,16 +285,8 @@ void Simulation::remesh(FrameStats& stats) {
   std::vector<Vec2> seeds;
   const VertexFans fans(mesh_, num_layers);
   for (int l = 0; l < num_layers; ++l) {
-    const auto lu = static_cast<std::size_t>(l);
-    const Points3 stress = layer_stress(model_, state_.x, l);
-    const std::vector<Mat2> sep =
-        separation_tensors(mesh_, layers_[lu], stress, fracture_fields_[lu].transform,
-                           model_.materials[lu].elastic.thickness);
-    const std::vector<NodeFracture> nodes =
-        evaluate_nodes(mesh_, layers_[lu], fans, l, sep, fracture_fields_[lu].toughness,
-                       scene_.fracture.criterion);
-    add_refinement_seeds(mesh_, layers_[lu], nodes, crack_tips(mesh_, l), mo,
-                         kAheadEdges * mo.max_edge, seeds);
+    add_refinement_seeds(mesh_, layers_[static_cast<std::size_t>(l)], fracture_tests(l, fans),
+                         crack_tips(mesh_, l), mo, kAheadEdges * mo.max_edge, seeds);
   }
   if (seeds.empty()) return;
   SizingSpec h = remesh_sizing(mo, std::move(seeds));
@@ -317,12 +319,7 @@ void Simulation::fracture(FrameStats& stats) {
     const VertexFans fans(mesh_, num_layers);
     for (int l = 0; l < num_layers; ++l) {
       const auto lu = static_cast<std::size_t>(l);
-      const Points3 stress = layer_stress(model_, state_.x, l);
-      const std::vector<Mat2> sep =
-          separation_tensors(mesh_, layers_[lu], stress, fracture_fields_[lu].transform,
-                             model_.materials[lu].elastic.thickness);
-      std::vector<NodeFracture> nodes = evaluate_nodes(
-          mesh_, layers_[lu], fans, l, sep, fracture_fields_[lu].toughness, fo.criterion);
+      std::vector<NodeFracture> nodes = fracture_tests(l, fans);
       for (int n = 0; n < layers_[lu].num_nodes(); ++n) {
         NodeFracture& nf = nodes[static_cast<std::size_t>(n)];
         if (!(nf.ratio > 1.0) || !(nf.ratio > best.ratio)) continue;

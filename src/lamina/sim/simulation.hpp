@@ -92,6 +92,9 @@ class Simulation {
   /// carries the state over (remesh/sizing.hpp). Frames with nothing to refine cost one
   /// evaluation of the fracture tests.
   void remesh(FrameStats& stats);
+  /// The fracture test of every node of `layer` in the current state (separation tensors
+  /// from its stress, its fields and its criterion); `fans` is of mesh_.
+  std::vector<NodeFracture> fracture_tests(int layer, const VertexFans& fans) const;
   void restore(const CheckpointData& c);
   /// Node n's world position at t = 0 (its layer offset along the sheet normal included).
   Vec3 rest_position(int node) const;
