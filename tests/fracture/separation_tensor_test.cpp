@@ -59,8 +59,8 @@ TEST(SeparationTensor, RotatedLoadRotatesTheOpeningDirection) {
   const MaterialMesh mesh = test::grid_mesh(n);
   const LayerTopology topo = build_layer_topology(mesh, 0);
   for (double angle : {0.3, 1.0, 2.2}) {
-    const std::vector<Mat2> sep =
-        separation_tensors(mesh, topo, uniform_stress(mesh, uniaxial(500.0, angle)), {}, kThickness);
+    const std::vector<Mat2> sep = separation_tensors(
+        mesh, topo, uniform_stress(mesh, uniaxial(500.0, angle)), {}, kThickness);
     const Principal p = largest_eigen(sep[static_cast<std::size_t>(grid_node(topo, n, 2, 2))]);
     EXPECT_GT(p.value, 0.0);
     EXPECT_LT(angle_mod_pi(p.direction, Vec2(std::cos(angle), std::sin(angle))), 1e-9)
@@ -74,10 +74,12 @@ TEST(SeparationTensor, UniformCompressionHasNoPositiveEigenvalue) {
   const LayerTopology topo = build_layer_topology(mesh, 0);
   Mat2 s;
   s << -800.0, 120.0, 120.0, -300.0;
-  const std::vector<Mat2> sep = separation_tensors(mesh, topo, uniform_stress(mesh, s), {}, kThickness);
+  const std::vector<Mat2> sep =
+      separation_tensors(mesh, topo, uniform_stress(mesh, s), {}, kThickness);
   for (int i = 1; i < n; ++i)
     for (int j = 1; j < n; ++j)
-      EXPECT_LE(largest_eigen(sep[static_cast<std::size_t>(grid_node(topo, n, i, j))]).value, 1e-15);
+      EXPECT_LE(largest_eigen(sep[static_cast<std::size_t>(grid_node(topo, n, i, j))]).value,
+                1e-15);
 }
 
 TEST(SeparationTensor, NodeOfOneElementFeelsNothing) {
@@ -90,7 +92,8 @@ TEST(SeparationTensor, NodeOfOneElementFeelsNothing) {
   const LayerTopology topo = build_layer_topology(mesh, 0);
   Mat2 s;
   s << 900.0, 200.0, 200.0, 400.0;
-  const std::vector<Mat2> sep = separation_tensors(mesh, topo, uniform_stress(mesh, s), {}, kThickness);
+  const std::vector<Mat2> sep =
+      separation_tensors(mesh, topo, uniform_stress(mesh, s), {}, kThickness);
   for (const Mat2& m : sep) EXPECT_LT(m.norm(), 1e-15);
 }
 
@@ -134,8 +137,8 @@ TEST(SeparationTensor, AnisotropyScalesTurnTheOpeningAcrossTheStrongerScale) {
   // Both principal stresses are tensile, so the f_e are not all parallel: the grid's own
   // directions pull the answer by a few degrees.
   EXPECT_LT(angle_mod_pi(p.direction, across), 6.0 * M_PI / 180.0);
-  const std::vector<Mat2> plain =
-      separation_tensors(mesh, topo, uniform_stress(mesh, 700.0 * Mat2::Identity()), {}, kThickness);
+  const std::vector<Mat2> plain = separation_tensors(
+      mesh, topo, uniform_stress(mesh, 700.0 * Mat2::Identity()), {}, kThickness);
   const Principal q = largest_eigen(plain[static_cast<std::size_t>(grid_node(topo, n, 2, 2))]);
   EXPECT_GT(angle_mod_pi(q.direction, across), 10.0 * M_PI / 180.0)
       << "without the scales the grid alone must not give the fibre answer";
@@ -157,11 +160,13 @@ std::vector<double> interior_ratios(double edge, double s, double toughness,
   const std::vector<Mat2> sep =
       separation_tensors(mesh, topo, uniform_stress(mesh, uniaxial(s, 0.0)), {}, kThickness);
   const std::vector<double> tough(static_cast<std::size_t>(mesh.num_faces()), toughness);
-  const std::vector<NodeFracture> nodes = evaluate_nodes(mesh, topo, fans, 0, sep, tough, criterion);
+  const std::vector<NodeFracture> nodes =
+      evaluate_nodes(mesh, topo, fans, 0, sep, tough, criterion);
   std::vector<double> out;
   for (int k = 0; k < topo.num_nodes(); ++k) {
     const Vec2 p = mesh.X.row(topo.node_vertex[static_cast<std::size_t>(k)]);
-    if (p.minCoeff() > 0.1 && p.maxCoeff() < 0.9) out.push_back(nodes[static_cast<std::size_t>(k)].ratio);
+    if (p.minCoeff() > 0.1 && p.maxCoeff() < 0.9)
+      out.push_back(nodes[static_cast<std::size_t>(k)].ratio);
   }
   return out;
 }

@@ -40,7 +40,9 @@ Vec3 affine_x(const Vec2& p, int layer) {
   return Vec3(0.3 + 1.1 * p.x() - 0.2 * p.y(), -0.4 + 0.15 * p.x() + 0.9 * p.y(),
               0.05 * p.x() + 0.07 * p.y() - 1e-3 * layer);
 }
-Vec3 affine_v(const Vec2& p) { return Vec3(2.0 * p.y() - 1.0, 0.5 - p.x(), 3.0 * p.x() * 0.1 + 0.2); }
+Vec3 affine_v(const Vec2& p) {
+  return Vec3(2.0 * p.y() - 1.0, 0.5 - p.x(), 3.0 * p.x() * 0.1 + 0.2);
+}
 
 void fill_affine(const Sheet& s, Points3& x, Points3& v) {
   const int N = s.model.num_nodes();
@@ -101,7 +103,8 @@ TEST(StateTransfer, CutAndRefineReproduceAnAffineFieldAndKeepOldNodesBitForBit) 
   for (int n = 0; n < after.model.num_nodes(); ++n)
     if (t.source_node[static_cast<std::size_t>(n)] >= 0) {
       const Vec2 p = after.mesh.X.row(after.model.node_vertex[static_cast<std::size_t>(n)]);
-      EXPECT_EQ(t.x.row(n), affine_x(p, after.model.node_layer[static_cast<std::size_t>(n)]).transpose());
+      EXPECT_EQ(t.x.row(n),
+                affine_x(p, after.model.node_layer[static_cast<std::size_t>(n)]).transpose());
     }
 }
 
@@ -132,7 +135,11 @@ TEST(StateTransfer, SplittingANodeConservesMomentumAndGivesBothHalvesItsState) {
     for (int w : ring) {
       const double cosine =
           (Vec2(m.X.row(u)) - c).normalized().dot((Vec2(m.X.row(w)) - c).normalized());
-      if (cosine < best) { best = cosine; a = u; b = w; }
+      if (cosine < best) {
+        best = cosine;
+        a = u;
+        b = w;
+      }
     }
   tri.insert_cut(m.X.row(a), c, 1u, 1e-6);
   tri.insert_cut(c, m.X.row(b), 1u, 1e-6);

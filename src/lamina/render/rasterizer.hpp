@@ -5,8 +5,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "lamina/render/color.hpp"
 #include "lamina/io/image.hpp"
+#include "lamina/render/color.hpp"
 
 namespace lamina::render {
 

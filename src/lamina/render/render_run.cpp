@@ -168,7 +168,8 @@ void render_material(const RunData& run, const RenderOptions& opt, std::ostream&
       std::vector<LayerFrame> layers;
       for (int l = 0; l < run.num_layers; ++l)
         layers.push_back(read_layer_ply(run.layer_path(l, frame)));
-      in.separation = face_separation_ratio(layers, mesh, run.toughness, run.thickness, run.criterion);
+      in.separation =
+          face_separation_ratio(layers, mesh, run.toughness, run.thickness, run.criterion);
       // A run at rest has no stress: keep the plain look rather than an all-pale one.
       if (std::all_of(in.separation.begin(), in.separation.end(), [](double r) { return r <= 0; }))
         in.separation.clear();

@@ -56,7 +56,7 @@ struct RunData {
   std::vector<Color> layer_colors;  ///< linear RGB per layer
   std::vector<double> toughness;    ///< per layer, in the criterion's unit (0 if unknown)
   FractureOptions::Criterion criterion = FractureOptions::Criterion::Traction;
-  std::vector<double> thickness;    ///< m per layer (0 if unknown)
+  std::vector<double> thickness;  ///< m per layer (0 if unknown)
   std::vector<ObstacleShape> obstacles;
   std::optional<Camera> camera;      ///< the scene's camera, when it sets one
   std::vector<int> frames;           ///< frame numbers with a PLY for every layer, ascending

@@ -29,15 +29,17 @@ std::vector<double> face_separation_ratio(const std::vector<LayerFrame>& layers,
     for (int f = 0; f < nf && valid; ++f)
       for (int k = 0; k < 3; ++k) {
         const int n = lf.faces(f, k);
-        if (n < 0 || n >= lf.x.rows()) valid = false;
-        else topo.node_vertex[static_cast<std::size_t>(n)] = mesh.F(f, k);
+        if (n < 0 || n >= lf.x.rows())
+          valid = false;
+        else
+          topo.node_vertex[static_cast<std::size_t>(n)] = mesh.F(f, k);
       }
     if (!valid) continue;
     if (ratio.empty()) ratio.assign(static_cast<std::size_t>(nf), 0.0);
     const std::vector<Mat2> sep = separation_tensors(mesh, topo, lf.stress, {}, thickness[l]);
     const std::vector<double> face_toughness(static_cast<std::size_t>(nf), toughness[l]);
-    const std::vector<NodeFracture> nodes = evaluate_nodes(
-        mesh, topo, fans, static_cast<int>(l), sep, face_toughness, criterion);
+    const std::vector<NodeFracture> nodes =
+        evaluate_nodes(mesh, topo, fans, static_cast<int>(l), sep, face_toughness, criterion);
     for (int f = 0; f < nf; ++f)
       for (int k = 0; k < 3; ++k) {
         double& r = ratio[static_cast<std::size_t>(f)];

@@ -5,9 +5,9 @@
 #include <vector>
 
 #include "lamina/core/types.hpp"
+#include "lamina/io/image.hpp"
 #include "lamina/render/camera.hpp"
 #include "lamina/render/color.hpp"
-#include "lamina/io/image.hpp"
 
 namespace lamina::render {
 

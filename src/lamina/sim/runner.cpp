@@ -173,10 +173,11 @@ class Driver {
         FrameStats st = sim_.advance_frame();
         const auto t_out = Clock::now();
         for (const CutRecord& c : st.cut_log)
-          log_->info("frame {}: crack in layer {} at ({:.6f}, {:.6f}) along ({:.4f}, {:.4f}), "
-                     "ratio {:.4f}",
-                     st.frame, c.layer, c.point.x(), c.point.y(), c.direction.x(),
-                     c.direction.y(), c.ratio);
+          log_->info(
+              "frame {}: crack in layer {} at ({:.6f}, {:.6f}) along ({:.4f}, {:.4f}), "
+              "ratio {:.4f}",
+              st.frame, c.layer, c.point.x(), c.point.y(), c.direction.x(), c.direction.y(),
+              c.ratio);
         // A changed material mesh is written with the next frame that is written.
         material_changed_ = material_changed_ || st.new_cuts > 0;
         // Frames are written every `output.every` frames, and always the last one.
