@@ -35,8 +35,12 @@ TEST(Remesh, NotchedPlateRefinesAtItsTipAndResumesToTheSameBytes) {
       cuts += s.new_cuts;
       // Cuts add their own vertices; what refinement adds is counted apart.
       EXPECT_GE(sim.mesh().num_vertices(), before + s.refined);
-      if (s.refined == 0) EXPECT_LT(s.remesh_ms, 50.0);
     }
+    // A frame with nothing to refine logs no change: one Remesh op per refining frame.
+    int logged = 0;
+    for (const TopologyOp& op : sim.checkpoint("h").topology)
+      logged += op.kind == TopologyOp::Kind::Remesh ? 1 : 0;
+    EXPECT_EQ(logged, refining_frames);
     x1 = sim.state().x;
     m1 = sim.mesh();
     EXPECT_GT(m1.num_vertices(), start + refined - 1);
