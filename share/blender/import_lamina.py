@@ -3,7 +3,9 @@
 One object per layer. Every frame's PLY becomes its own mesh (the topology changes
 whenever the sheet tears, so shape keys cannot hold it); a frame-change handler swaps
 the object's mesh as the timeline moves. u, v become the UV map "material", the layer
-colours from scene.resolved.json become the materials' base colours.
+colours from scene.resolved.json become the materials' base colours, and a layer with a
+texture (textures/layer<L>.png in the run folder) gets it as an image node over that UV map,
+scaled by the texture's size in metres and repeated.
 
 Use from the command line:
     blender --python share/blender/import_lamina.py -- out/default
@@ -107,6 +109,41 @@ def layer_colors(run_dir):
         return []
 
 
+def layer_textures(run_dir):
+    """[(path, [w, h]) or None] per layer: the run's copy of each layer's texture."""
+    try:
+        with open(os.path.join(run_dir, "scene.resolved.json")) as f:
+            scene = json.load(f)
+    except (OSError, ValueError):
+        return []
+    out = []
+    for i, layer in enumerate(scene.get("sheet", {}).get("layers", [])):
+        tex = layer.get("texture")
+        path = os.path.join(run_dir, "textures", "layer%d.png" % i)
+        if isinstance(tex, dict) and os.path.exists(path):
+            out.append((path, tex.get("size", [1.0, 1.0])))
+        else:
+            out.append(None)
+    return out
+
+
+def _add_texture(mat, path, size):
+    """Base colour from the image at UV "material" / size (metres → image units), repeated."""
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    bsdf = nodes.get("Principled BSDF")
+    coords = nodes.new("ShaderNodeUVMap")
+    coords.uv_map = "material"
+    mapping = nodes.new("ShaderNodeMapping")
+    mapping.inputs["Scale"].default_value = (1.0 / size[0], 1.0 / size[1], 1.0)
+    image = nodes.new("ShaderNodeTexImage")
+    image.image = bpy.data.images.load(path, check_existing=True)
+    image.extension = "REPEAT"
+    links.new(coords.outputs["UV"], mapping.inputs["Vector"])
+    links.new(mapping.outputs["Vector"], image.inputs["Vector"])
+    if bsdf is not None:
+        links.new(image.outputs["Color"], bsdf.inputs["Base Color"])
+
+
 def _mesh_for(run_dir, layer, frame):
     name = "lamina_L%d_%05d" % (layer, frame)
     mesh = bpy.data.meshes.get(name)
@@ -159,6 +196,7 @@ def import_run(run_dir, start_frame=0):
     scene["lamina_start"] = start_frame
     frames = list_frames(run_dir)
     colors = layer_colors(run_dir)
+    textures = layer_textures(run_dir)
     collection = bpy.data.collections.new(os.path.basename(run_dir.rstrip("/")))
     scene.collection.children.link(collection)
     last = 0
@@ -174,6 +212,8 @@ def import_run(run_dir, start_frame=0):
         bsdf = mat.node_tree.nodes.get("Principled BSDF")
         if bsdf is not None:
             bsdf.inputs["Base Color"].default_value = (c[0], c[1], c[2], 1.0)
+        if layer < len(textures) and textures[layer] is not None:
+            _add_texture(mat, *textures[layer])
         mesh.materials.append(mat)
         collection.objects.link(obj)
         last = max(last, numbers[-1])

@@ -48,4 +48,24 @@ for frame in sorted({numbers[0], numbers[len(numbers) // 2], numbers[-1]}):
         assert abs(got[0] - want[0]) < 1e-6 and abs(got[1] - want[1]) < 1e-6, (got, want)
         assert mesh.materials and mesh.materials[0].name.startswith("lamina_layer"), frame
         checked += 1
-print(f"lamina import checked: {len(objects)} layer objects, {checked} frame meshes")
+# A textured layer shows its image: an image node reading the run's copy feeds the base colour.
+textured = 0
+for obj in objects:
+    layer = obj["lamina_layer"]
+    path = os.path.join(run_dir, "textures", "layer%d.png" % layer)
+    if not os.path.exists(path):
+        continue
+    mat = obj.data.materials[0]
+    images = [n for n in mat.node_tree.nodes if n.type == "TEX_IMAGE"]
+    assert len(images) == 1, (layer, [n.type for n in mat.node_tree.nodes])
+    image = images[0].image
+    assert os.path.samefile(bpy.path.abspath(image.filepath), path), image.filepath
+    assert image.size[0] > 0 and image.size[1] > 0, (layer, tuple(image.size))
+    bsdf = mat.node_tree.nodes["Principled BSDF"]
+    assert bsdf.inputs["Base Color"].is_linked, layer
+    textured += 1
+want = sum(1 for l in range(layers) if os.path.exists(os.path.join(run_dir, "textures",
+                                                                    "layer%d.png" % l)))
+assert want > 0, "the test run has no textured layer"
+assert textured == want, (textured, want)
+print(f"lamina import checked: {len(objects)} layer objects, {checked} frame meshes, {textured} textured")

@@ -47,7 +47,7 @@ inline Scene paper_scene(double E = 1.75e6, double nu = 0.18, double d = 0.25e-3
   m.poisson_ratio = nu;
   m.thickness = d;
   s.materials["paper"] = m;
-  s.sheet.layers.push_back(Layer{"paper", Vec3(0.9, 0.9, 0.85)});
+  s.sheet.layers.push_back(Layer{"paper", Vec3(0.9, 0.9, 0.85), {}});
   return s;
 }
 

@@ -1,5 +1,6 @@
 // The ordering rule between layers (paper §8): springs that point against their nodes'
-// normal are swapped back, with the pair's momentum kept; pinned and broken springs are left.
+// normal are swapped back, with the pair's momentum kept (mirrored where one node is pinned);
+// broken springs and springs pinned at both ends are left.
 #include "lamina/physics/layer_order.hpp"
 
 #include <gtest/gtest.h>
@@ -51,16 +52,23 @@ TEST(LayerOrder, CrossedSpringsAreSwappedBackWithTheirMomentum) {
     s.v.row(sp.a) << 0.1, 0.0, -0.3;
     s.v.row(sp.b) << 0.0, 0.2, 0.5;
   }
-  // Spring 11 is crossed too but broken, spring 12 crossed with a pinned node: both stay.
-  for (int k : {11, 12}) {
+  // Spring 11 is crossed too but broken, spring 13 crossed with both nodes pinned: both
+  // stay. Spring 12 is crossed with its upper node pinned: its lower node is mirrored.
+  for (int k : {11, 12, 13}) {
     const Spring& sp = s.model.springs[static_cast<std::size_t>(k)];
     s.x(sp.b, 2) = s.x(sp.a, 2) + 2.0 * s.gap;
   }
+  const Spring& held = s.model.springs[12];
+  s.x(held.b, 0) += 0.3 * s.gap;  // tilted, so the mirror is not just a flip of z
+  s.v.row(held.a) << 0.0, 0.0, 0.1;
+  s.v.row(held.b) << 0.2, 0.0, 0.7;
   s.model.springs[11].alive = false;
-  s.pinned[static_cast<std::size_t>(s.model.springs[12].a)] = 1;
-  EXPECT_EQ(springs_out_of_order(s.model, s.x), 3);  // 3, 7 and 12; 11 is broken
+  s.pinned[static_cast<std::size_t>(held.a)] = 1;
+  s.pinned[static_cast<std::size_t>(s.model.springs[13].a)] = 1;
+  s.pinned[static_cast<std::size_t>(s.model.springs[13].b)] = 1;
+  EXPECT_EQ(springs_out_of_order(s.model, s.x), 4);  // 3, 7, 12 and 13; 11 is broken
   const Points3 x0 = s.x, v0 = s.v;
-  EXPECT_EQ(order_layers(s.model, s.pinned, s.x, s.v), 2);
+  EXPECT_EQ(order_layers(s.model, s.pinned, s.x, s.v), 3);
   for (int k : {3, 7}) {
     const Spring& sp = s.model.springs[static_cast<std::size_t>(k)];
     // Positions exchanged exactly; the pair now moves together with the momentum it had.
@@ -73,11 +81,28 @@ TEST(LayerOrder, CrossedSpringsAreSwappedBackWithTheirMomentum) {
     EXPECT_TRUE(s.v.row(sp.a) == s.v.row(sp.b));
     EXPECT_GT(s.x(sp.a, 2) - s.x(sp.b, 2), 0.0);
   }
-  for (int k : {11, 12}) {
+  // The free node is mirrored about the plane through the pinned one normal to their mean
+  // normal (the spring keeps its length, now on the right side), and its velocity relative
+  // to the pinned node loses its normal part.
+  const Points3 n0 = node_normals(s.model, x0);
+  const Vec3 n = (Vec3(n0.row(held.a)) + Vec3(n0.row(held.b))).normalized();
+  EXPECT_GT(n.z(), 0.99);
+  const Vec3 d0 = Vec3(x0.row(held.b)) - Vec3(x0.row(held.a));
+  const Vec3 d1 = Vec3(s.x.row(held.b)) - Vec3(x0.row(held.a));
+  EXPECT_TRUE(s.x.row(held.a) == x0.row(held.a) && s.v.row(held.a) == v0.row(held.a));
+  EXPECT_LT((d1 - (d0 - 2.0 * d0.dot(n) * n)).norm(), 1e-15);
+  EXPECT_NEAR(d1.norm(), d0.norm(), 1e-15);
+  EXPECT_NEAR(d1.dot(n), -d0.dot(n), 1e-15);
+  EXPECT_LT(d1.dot(n), -1.9 * s.gap);
+  const Vec3 rel = Vec3(s.v.row(held.b)) - Vec3(v0.row(held.a));
+  const Vec3 rel0 = Vec3(v0.row(held.b)) - Vec3(v0.row(held.a));
+  EXPECT_NEAR(rel.dot(n), 0.0, 1e-15);
+  EXPECT_LT((rel - (rel0 - rel0.dot(n) * n)).norm(), 1e-15);
+  for (int k : {11, 13}) {
     const Spring& sp = s.model.springs[static_cast<std::size_t>(k)];
     EXPECT_TRUE(s.x.row(sp.a) == x0.row(sp.a) && s.x.row(sp.b) == x0.row(sp.b));
   }
-  EXPECT_EQ(springs_out_of_order(s.model, s.x), 1);  // only the pinned one is left
+  EXPECT_EQ(springs_out_of_order(s.model, s.x), 1);  // only the one pinned at both ends
 }
 
 TEST(LayerOrder, ASheetTurnedOverKeepsItsOrderRelativeToItsOwnNormal) {

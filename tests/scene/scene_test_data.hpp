@@ -40,7 +40,8 @@ inline nlohmann::json full_scene_json(const std::filesystem::path& dir) {
       "holes": [[[0.2, 0.2], [0.4, 0.2], [0.3, 0.4]], [[1.2, 0.2], [1.6, 0.2], [1.6, 0.6], [1.2, 0.6]]],
       "notches": [[[1, 0], [1, 0.1]], [[0.5, 0.5], [0.6, 0.7]]],
       "placement": {"origin": [0, 0, 1], "rotation_deg": [90, 0, 15]},
-      "layers": [{"material": "paper", "color": [1, 0, 0.5]}, {"material": "foil", "color": [0.1, 0.2, 0.3]}],
+      "layers": [{"material": "paper", "color": [1, 0, 0.5]}, {"material": "foil", "color": [0.1, 0.2, 0.3],
+                  "texture": {"image": "IMAGE", "size": [0.25, 0.5]}}],
       "layer_gap": 0.0001, "spring_stiffness": 1e4, "spring_break": 1.5, "spring_limit": [0.7, 1.3]
     },
     "mesh": {"max_edge": 0.05, "min_edge": 0.005, "adaptive": false, "remesh": true, "refine_fraction": 0.8,
@@ -70,6 +71,7 @@ inline nlohmann::json full_scene_json(const std::filesystem::path& dir) {
   })");
   j["materials"]["paper"]["toughness_texture"]["image"] = (dir / "fibres.png").string();
   j["materials"]["leather"]["anisotropy"]["angle_texture"]["image"] = (dir / "fibres.png").string();
+  j["sheet"]["layers"][1]["texture"]["image"] = (dir / "fibres.png").string();
   j["obstacles"][3]["path"] = (dir / "bowl.obj").string();
   return j;
 }

@@ -65,9 +65,16 @@ TEST(LayerOrder, APatchOfTheLowerLayerPushedThroughTheUpperOneIsPutBackInOneFram
   ASSERT_GT(crossed, 30);
   Simulation pushed(scene, c);
   EXPECT_EQ(springs_out_of_order(pushed.model(), pushed.state().x), crossed);
+  // The adhesive holds each upper node a gap above its partner along the normal, so its
+  // force alone pulls the pair back through (within the first substep: its stiffness k I
+  // is far above the nodes' mass over Δt²); the ordering rule is the safeguard for what
+  // contact pushes through (tests/physics/layer_order_test.cpp).
   const FrameStats s = pushed.advance_frame();
-  EXPECT_GE(s.layer_swaps, crossed);
   EXPECT_EQ(springs_out_of_order(pushed.model(), pushed.state().x), 0);
+  for (const Spring& sp : m.springs) {
+    const Vec3 d = (pushed.state().x.row(sp.a) - pushed.state().x.row(sp.b)).transpose();
+    EXPECT_NEAR(d.norm(), scene.sheet.layer_gap, 0.05 * scene.sheet.layer_gap);
+  }
   EXPECT_EQ(s.springs_alive, static_cast<int>(m.springs.size()));  // none broke doing it
 }
 

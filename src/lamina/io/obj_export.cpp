@@ -26,10 +26,13 @@ std::string encode_layer_obj(const LayerFrame& fr, const std::string& mtl_file,
   return out;
 }
 
-std::string encode_layer_mtl(const std::string& material_name, const Vec3& rgb) {
+std::string encode_layer_mtl(const std::string& material_name, const Vec3& rgb,
+                             const std::string& texture_map) {
   std::string out = "# lamina layer material\nnewmtl " + material_name + "\n";
-  append_format(out, "Ka 0 0 0\nKd %.9g %.9g %.9g\nKs 0 0 0\n", rgb.x(), rgb.y(), rgb.z());
+  const Vec3 kd = texture_map.empty() ? rgb : Vec3(1.0, 1.0, 1.0);
+  append_format(out, "Ka 0 0 0\nKd %.9g %.9g %.9g\nKs 0 0 0\n", kd.x(), kd.y(), kd.z());
   out += "d 1\nillum 1\n";
+  if (!texture_map.empty()) out += "map_Kd " + texture_map + "\n";
   return out;
 }
 

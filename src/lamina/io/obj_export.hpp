@@ -21,7 +21,10 @@ std::string encode_layer_obj(const LayerFrame& frame, const std::string& mtl_fil
                              const Vec2& uv_size);
 
 /// Encodes an MTL file holding the single material `material_name` with diffuse colour
-/// `rgb` (linear, [0, 1]) and no specular highlight.
-std::string encode_layer_mtl(const std::string& material_name, const Vec3& rgb);
+/// `rgb` (linear, [0, 1]) and no specular highlight. A non-empty `texture_map` (a path
+/// relative to the MTL) becomes its `map_Kd`, with a white Kd so viewers that multiply the
+/// two show the image's own colours.
+std::string encode_layer_mtl(const std::string& material_name, const Vec3& rgb,
+                             const std::string& texture_map = "");
 
 }  // namespace lamina

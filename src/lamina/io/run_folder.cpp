@@ -76,6 +76,10 @@ std::filesystem::path RunFolder::mtl_path(int layer) const {
   return root_ / "obj" / ("layer" + std::to_string(layer) + ".mtl");
 }
 
+std::filesystem::path RunFolder::texture_path(int layer) const {
+  return root_ / "textures" / ("layer" + std::to_string(layer) + ".png");
+}
+
 std::filesystem::path RunFolder::vtu_path(int layer, int frame) const {
   return root_ / "vtu" / (layer_stem(layer, frame) + ".vtu");
 }
@@ -112,19 +116,28 @@ std::string RunFolder::write_material(int frame, const MaterialMesh& mesh) const
 
 std::vector<std::string> RunFolder::write_layer_obj(int layer, int frame, const LayerFrame& fr,
                                                     const Vec3& color, const Vec2& uv_min,
-                                                    const Vec2& uv_size) const {
+                                                    const Vec2& uv_size, bool textured) const {
   const std::filesystem::path obj = obj_path(layer, frame), mtl = mtl_path(layer);
   const std::string material = "lamina_layer" + std::to_string(layer);
   ensure_parent(obj);
   std::vector<std::string> written;
   // The colour is fixed for the run, so the MTL is written once and shared by every frame.
   if (!std::filesystem::exists(mtl)) {
-    write_file_atomic(mtl, encode_layer_mtl(material, color));
+    const std::string map =
+        textured ? "../textures/" + texture_path(layer).filename().string() : std::string();
+    write_file_atomic(mtl, encode_layer_mtl(material, color, map));
     written.push_back("obj/" + mtl.filename().string());
   }
   write_file_atomic(obj, encode_layer_obj(fr, mtl.filename().string(), material, uv_min, uv_size));
   written.insert(written.begin(), "obj/" + obj.filename().string());
   return written;
+}
+
+std::string RunFolder::write_layer_texture(int layer, const Image& image) const {
+  const std::filesystem::path p = texture_path(layer);
+  ensure_parent(p);
+  write_png(p, image);
+  return "textures/" + p.filename().string();
 }
 
 std::string RunFolder::write_layer_vtu(int layer, int frame, double time,

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "lamina/core/types.hpp"
+#include "lamina/io/image.hpp"
 #include "lamina/io/ply.hpp"
 #include "lamina/io/pvd_collection.hpp"
 #include "lamina/mesh/material_mesh.hpp"
@@ -31,6 +32,8 @@ class RunFolder {
   std::filesystem::path checkpoint_path(int frame) const;
   std::filesystem::path obj_path(int layer, int frame) const;
   std::filesystem::path mtl_path(int layer) const;
+  /// textures/layer<L>.png: the layer's colour texture, copied into the run at its start.
+  std::filesystem::path texture_path(int layer) const;
   std::filesystem::path vtu_path(int layer, int frame) const;
   std::filesystem::path pvd_path() const { return root_ / "lamina.pvd"; }
 
@@ -41,12 +44,15 @@ class RunFolder {
                           const std::vector<std::string>& comments) const;
   std::string write_material(int frame, const MaterialMesh& mesh) const;
   /// Writes layer L of frame F as OBJ (obj/ is made on first use), texture coordinates
-  /// normalised by the sheet's material-space box (uv_min, uv_size), and the layer's MTL in
-  /// `color` if it is not there yet. Returns the files written, relative to the root: the
-  /// OBJ, and the MTL the first time.
+  /// (uv − uv_min) / uv_size, and the layer's MTL in `color` if it is not there yet; with
+  /// `textured`, the MTL maps textures/layer<L>.png (write_layer_texture) over them.
+  /// Returns the files written, relative to the root: the OBJ, and the MTL the first time.
   std::vector<std::string> write_layer_obj(int layer, int frame, const LayerFrame& fr,
                                            const Vec3& color, const Vec2& uv_min,
-                                           const Vec2& uv_size) const;
+                                           const Vec2& uv_size, bool textured = false) const;
+  /// Writes layer L's colour texture (textures/ is made on first use); returns its name
+  /// relative to the root.
+  std::string write_layer_texture(int layer, const Image& image) const;
   /// Writes layer L of frame F (at `time`, s) as VTU (vtu/ is made on first use); returns
   /// the file's name relative to the root, which is also its name relative to lamina.pvd.
   std::string write_layer_vtu(int layer, int frame, double time, const LayerFrame& fr) const;

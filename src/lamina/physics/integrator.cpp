@@ -5,6 +5,7 @@
 
 #include "lamina/core/parallel.hpp"
 #include "lamina/physics/coloring.hpp"
+#include "lamina/physics/layer_order.hpp"
 
 namespace lamina {
 
@@ -156,15 +157,18 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
     });
   }
 
-  // Springs (Choi & Ko): only live ones contribute.
+  // Springs (Choi & Ko), as adhesives holding each upper node along the normal above its
+  // lower one (spring.hpp); only live ones contribute.
+  const Points3 spring_n = spring_normals(model, s.x);
   for (const auto& color : spring_colors_) {
     parallel_for(static_cast<std::ptrdiff_t>(color.size()), [&](std::ptrdiff_t c) {
       const int k = color[static_cast<std::size_t>(c)];
       const Spring& sp = model.springs[static_cast<std::size_t>(k)];
       if (!sp.alive) return;
       const Vec3 xa = s.x.row(sp.a), xb = s.x.row(sp.b);
-      const Vec3 fa = spring_force(xa, xb, sp.rest_length, sp.stiffness);
-      const Mat3 Ks = (dt * dt) * spring_stiffness(xa, xb, sp.rest_length, sp.stiffness);
+      const Vec3 n = spring_n.row(k);
+      const Vec3 fa = adhesive_force(xa, xb, n, sp.rest_length, sp.stiffness);
+      const Mat3 Ks = (dt * dt) * adhesive_stiffness(xa, xb, n, sp.rest_length, sp.stiffness);
       f.row(sp.a) += fa.transpose();
       f.row(sp.b) -= fa.transpose();
       const auto& b = spring_blocks_[static_cast<std::size_t>(k)];
@@ -306,8 +310,14 @@ double Integrator::elastic_energy(const SheetModel& model, const Points3& x) con
   bend_.multiply(flat(x), y);
   const double bending = 0.5 * flat(x).dot(y);
   double springs = 0.0;
-  for (const auto& sp : model.springs)
-    if (sp.alive) springs += spring_energy(x.row(sp.a), x.row(sp.b), sp.rest_length, sp.stiffness);
+  const Points3 spring_n = spring_normals(model, x);
+  for (std::size_t k = 0; k < model.springs.size(); ++k) {
+    const Spring& sp = model.springs[k];
+    if (sp.alive)
+      springs += adhesive_energy(x.row(sp.a), x.row(sp.b),
+                                 spring_n.row(static_cast<Eigen::Index>(k)).transpose(),
+                                 sp.rest_length, sp.stiffness);
+  }
   return membrane + bending + springs;
 }
 

@@ -17,6 +17,19 @@ Points3 node_normals(const SheetModel& model, const Points3& x) {
   return n;
 }
 
+Points3 spring_normals(const SheetModel& model, const Points3& x) {
+  Points3 out = Points3::Zero(static_cast<Eigen::Index>(model.springs.size()), 3);
+  if (model.springs.empty()) return out;
+  const Points3 normals = node_normals(model, x);
+  for (std::size_t k = 0; k < model.springs.size(); ++k) {
+    const Spring& s = model.springs[k];
+    const Vec3 sum = normals.row(s.a) + normals.row(s.b);
+    const double len = sum.norm();
+    if (len > 0.0) out.row(static_cast<Eigen::Index>(k)) = (sum / len).transpose();
+  }
+  return out;
+}
+
 namespace {
 bool out_of_order(const Spring& s, const Points3& x, const Points3& normals) {
   const Vec3 d = x.row(s.a) - x.row(s.b);
@@ -30,9 +43,22 @@ int order_layers(const SheetModel& model, const std::vector<char>& pinned, Point
   const Points3 normals = node_normals(model, x);
   int swapped = 0;
   for (const Spring& s : model.springs) {
-    if (!s.alive || pinned[static_cast<std::size_t>(s.a)] || pinned[static_cast<std::size_t>(s.b)])
+    const bool pa = pinned[static_cast<std::size_t>(s.a)], pb = pinned[static_cast<std::size_t>(s.b)];
+    if (!s.alive || (pa && pb) || !out_of_order(s, x, normals)) continue;
+    if (pa || pb) {
+      // The pinned node cannot move: the free one is mirrored to the right side of it.
+      const int fixed = pa ? s.a : s.b, free = pa ? s.b : s.a;
+      const Vec3 avg = normals.row(s.a) + normals.row(s.b);
+      const double len = avg.norm();
+      if (!(len > 0.0)) continue;
+      const Vec3 n = avg / len;
+      const Vec3 d = x.row(free) - x.row(fixed);
+      x.row(free) -= (2.0 * d.dot(n) * n).transpose();
+      const Vec3 dv = v.row(free) - v.row(fixed);
+      v.row(free) -= (dv.dot(n) * n).transpose();
+      ++swapped;
       continue;
-    if (!out_of_order(s, x, normals)) continue;
+    }
     const Eigen::RowVector3d xa = x.row(s.a);
     x.row(s.a) = x.row(s.b);
     x.row(s.b) = xa;

@@ -24,4 +24,19 @@ double spring_energy(const Vec3& xa, const Vec3& xb, double L, double k) {
   return 0.5 * k * s * s;
 }
 
+Vec3 adhesive_force(const Vec3& xa, const Vec3& xb, const Vec3& n, double L, double k) {
+  if (n.isZero(0.0)) return spring_force(xa, xb, L, k);
+  return -k * (xa - xb - L * n);
+}
+
+double adhesive_energy(const Vec3& xa, const Vec3& xb, const Vec3& n, double L, double k) {
+  if (n.isZero(0.0)) return spring_energy(xa, xb, L, k);
+  return 0.5 * k * (xa - xb - L * n).squaredNorm();
+}
+
+Mat3 adhesive_stiffness(const Vec3& xa, const Vec3& xb, const Vec3& n, double L, double k) {
+  if (n.isZero(0.0)) return spring_stiffness(xa, xb, L, k);
+  return k * Mat3::Identity();
+}
+
 }  // namespace lamina

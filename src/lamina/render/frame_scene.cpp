@@ -81,6 +81,12 @@ WorldScene frame_scene(const RunData& run, const FrameData& frame,
     // The underside in a cooler, darker tint, so folds and curls read at a glance.
     s.back = mix(run.layer_colors[l], srgb8(70, 95, 150), 0.55f);
     s.wireframe = true;
+    if (l < run.layer_textures.size() && run.layer_textures[l] &&
+        frame.layers[l].uv.rows() == s.x.rows()) {
+      s.texture = run.layer_textures[l];
+      s.uv = frame.layers[l].uv;
+      s.back = srgb8(70, 95, 150);
+    }
     scene.surfaces.push_back(std::move(s));
   }
   for (std::size_t i = 0; i < run.obstacles.size() && i < frame.poses.size(); ++i) {

@@ -16,6 +16,29 @@ Rasterizer::Rasterizer(int width, int height, int supersample, const Color& back
 
 void Rasterizer::fill_triangle(const ScreenPoint& a, const ScreenPoint& b, const ScreenPoint& c,
                                const Color& color, Depth depth, double bias) {
+  fill(a, b, c, [&](double, double, double) { return color; }, depth, bias);
+}
+
+void Rasterizer::fill_triangle(const ScreenPoint& a, const ScreenPoint& b, const ScreenPoint& c,
+                               const Shader& shade, Depth depth, double bias) {
+  // Screen-space weights λ become perspective-correct ones λ_i w_i / Σ λ_j w_j.
+  const bool perspective = a.z() > 0 && b.z() > 0 && c.z() > 0;
+  fill(
+      a, b, c,
+      [&](double l0, double l1, double l2) {
+        if (perspective) {
+          l0 *= a.z(), l1 *= b.z(), l2 *= c.z();
+          const double sum = l0 + l1 + l2;
+          l0 /= sum, l1 /= sum, l2 /= sum;
+        }
+        return shade(l0, l1, l2);
+      },
+      depth, bias);
+}
+
+template <class ColorAt>
+void Rasterizer::fill(const ScreenPoint& a, const ScreenPoint& b, const ScreenPoint& c,
+                      ColorAt&& color_at, Depth depth, double bias) {
   // Work in sample units: sample (i, j) sits at ((i + ½)/ss, (j + ½)/ss) output pixels.
   const double s = ss_;
   const Eigen::Vector2d p0(a.x() * s, a.y() * s), p1(b.x() * s, b.y() * s),
@@ -48,7 +71,7 @@ void Rasterizer::fill_triangle(const ScreenPoint& a, const ScreenPoint& b, const
         if (w * scale <= depth_[k]) continue;
         depth_[k] = std::max(depth_[k], w);
       }
-      color_[k] = color;
+      color_[k] = color_at(e0 * inv_area, e1 * inv_area, e2 * inv_area);
     }
   }
 }

@@ -3,6 +3,7 @@
 /// buffer, filled triangles and thick lines, resolved to an 8-bit image by a box filter.
 /// Everything runs on one thread in a fixed order, so a picture depends only on its inputs.
 #include <Eigen/Core>
+#include <functional>
 #include <vector>
 
 #include "lamina/io/image.hpp"
@@ -33,6 +34,12 @@ class Rasterizer {
   /// against surfaces up to that relative depth behind it (lines drawn on faces).
   void fill_triangle(const ScreenPoint& a, const ScreenPoint& b, const ScreenPoint& c,
                      const Color& color, Depth depth = Depth::Ignore, double bias = 0.0);
+  /// The colour of a sample from its weights on the triangle's corners a, b, c (summing to
+  /// 1, perspective-correct when the corners carry w > 0).
+  using Shader = std::function<Color(double wa, double wb, double wc)>;
+  /// Fills a triangle with a colour per sample (textures).
+  void fill_triangle(const ScreenPoint& a, const ScreenPoint& b, const ScreenPoint& c,
+                     const Shader& shade, Depth depth = Depth::Ignore, double bias = 0.0);
   /// A line of `width_px` output pixels with square caps (so polylines join without gaps).
   void draw_line(const ScreenPoint& a, const ScreenPoint& b, double width_px, const Color& color,
                  Depth depth = Depth::Ignore, double bias = 0.0);
@@ -42,6 +49,10 @@ class Rasterizer {
   Image resolve() const;
 
  private:
+  template <class ColorAt>
+  void fill(const ScreenPoint& a, const ScreenPoint& b, const ScreenPoint& c, ColorAt&& color_at,
+            Depth depth, double bias);
+
   int width_, height_, ss_;
   int sw_, sh_;                // sample grid size
   std::vector<Color> color_;   // sw_·sh_ linear colours

@@ -11,6 +11,7 @@
 
 #include "lamina/core/atomic_file.hpp"
 #include "lamina/core/error.hpp"
+#include "lamina/io/image.hpp"
 
 namespace lamina::render {
 namespace {
@@ -70,6 +71,16 @@ void read_scene(const json& s, RunData& run) {
     Color c = default_layer_color(static_cast<int>(i));
     if (layer.is_object() && layer.contains("color")) parse_color(layer["color"], c);
     run.layer_colors.push_back(c);
+    Vec2 size(1.0, 1.0);
+    if (layer.is_object() && layer.contains("texture") && layer["texture"].is_object()) {
+      const json& t = layer["texture"];
+      if (t.contains("size") && t["size"].is_array() && t["size"].size() == 2 &&
+          t["size"][0].is_number() && t["size"][1].is_number())
+        size = Vec2(t["size"][0].get<double>(), t["size"][1].get<double>());
+      run.texture_sizes.push_back(size);
+    } else {
+      run.texture_sizes.push_back(Vec2::Zero());  // no texture
+    }
     double toughness = 0, thickness = 0;
     if (layer.is_object() && layer.contains("material") && layer["material"].is_string() &&
         s.contains("materials") && s["materials"].is_object()) {
@@ -241,6 +252,16 @@ RunData load_run(const std::filesystem::path& dir) {
     run.layer_colors.push_back(default_layer_color(static_cast<int>(run.layer_colors.size())));
     run.toughness.push_back(0);
     run.thickness.push_back(0);
+    run.texture_sizes.push_back(Vec2::Zero());
+  }
+  // A layer's texture shows only if the scene asks for it and its copy is in the folder.
+  for (int l = 0; l < layers; ++l) {
+    const Vec2& size = run.texture_sizes[static_cast<std::size_t>(l)];
+    const std::filesystem::path tex = dir / "textures" / ("layer" + std::to_string(l) + ".png");
+    if (size.x() > 0 && size.y() > 0 && std::filesystem::exists(tex, ec))
+      run.layer_textures.push_back(std::make_shared<const TextureImage>(read_png(tex), size));
+    else
+      run.layer_textures.push_back(nullptr);
   }
   if (layers > 0 && per_layer.count(0)) {
     for (int f : per_layer[0]) {

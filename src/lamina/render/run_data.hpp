@@ -4,6 +4,7 @@
 /// per-frame statistics. Missing optional keys get defaults, so early runs still render.
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "lamina/mesh/material_mesh.hpp"
 #include "lamina/render/camera.hpp"
 #include "lamina/render/color.hpp"
+#include "lamina/render/texture_image.hpp"
 #include "lamina/scene/scene.hpp"
 
 namespace lamina::render {
@@ -54,6 +56,9 @@ struct RunData {
   int output_every = 1;  ///< frames on disk are this many simulated frames apart
   int num_layers = 0;
   std::vector<Color> layer_colors;  ///< linear RGB per layer
+  /// Per layer: textures/layer<L>.png over the scene's layers[L].texture.size, or null.
+  std::vector<std::shared_ptr<const TextureImage>> layer_textures;
+  std::vector<Vec2> texture_sizes;  ///< per layer: layers[L].texture.size, 0 without one
   std::vector<double> toughness;    ///< per layer, in the criterion's unit (0 if unknown)
   FractureOptions::Criterion criterion = FractureOptions::Criterion::Traction;
   std::vector<double> thickness;  ///< m per layer (0 if unknown)

@@ -35,15 +35,18 @@ int clip_near(const std::array<Vec3, 3>& in, double near, std::array<Vec3, 4>& o
 WorldStyle::WorldStyle()
     : background(srgb8(236, 239, 244)), background_bottom(srgb8(196, 202, 212)) {}
 
-Color shade_face(const Color& base, const Vec3& n, const View& view) {
+float face_light(const Vec3& n, const View& view) {
   // Key light from the upper left behind the viewer, fill from the right, both fixed to
   // the camera so any view is lit the same way.
   const Vec3 toward = -view.forward();
   const Vec3 key = (-0.45 * view.right() + 0.65 * view.up() + 0.6 * toward).normalized();
   const Vec3 fill = (0.7 * view.right() - 0.15 * view.up() + 0.7 * toward).normalized();
   const double k = std::max(0.0, n.dot(key)), f = std::max(0.0, n.dot(fill));
-  const float light = static_cast<float>(0.22 + 0.68 * k + 0.22 * f);
-  return (base * light).cwiseMin(1.0f);
+  return static_cast<float>(0.22 + 0.68 * k + 0.22 * f);
+}
+
+Color shade_face(const Color& base, const Vec3& n, const View& view) {
+  return (base * face_light(n, view)).cwiseMin(1.0f);
 }
 
 Image draw_world(const WorldScene& scene, const Camera& camera, int width, int height,
@@ -58,15 +61,46 @@ Image draw_world(const WorldScene& scene, const Camera& camera, int width, int h
   }
 
   const double near = view.near_plane();
-  auto draw_clipped = [&](const std::array<Vec3, 3>& cam, const Color& color) {
+  // A camera-space corner and what interpolates with it (its weights on the face's corners).
+  struct Corner {
+    Vec3 p;
+    Vec3 w;
+  };
+  auto draw_clipped = [&](const std::array<Vec3, 3>& cam, const Rasterizer::Shader* shade,
+                          const Color& color) {
     std::array<Vec3, 4> poly;
     const int n = clip_near(cam, near, poly);
     if (n < 3) return;
-    const ScreenPoint p0 = view.project_camera(poly[0]);
-    for (int k = 1; k + 1 < n; ++k)
-      r.fill_triangle(p0, view.project_camera(poly[static_cast<std::size_t>(k)]),
-                      view.project_camera(poly[static_cast<std::size_t>(k + 1)]), color,
-                      Depth::Test);
+    if (!shade) {
+      const ScreenPoint p0 = view.project_camera(poly[0]);
+      for (int k = 1; k + 1 < n; ++k)
+        r.fill_triangle(p0, view.project_camera(poly[static_cast<std::size_t>(k)]),
+                        view.project_camera(poly[static_cast<std::size_t>(k + 1)]), color,
+                        Depth::Test);
+      return;
+    }
+    // Clipped corners are affine combinations of the face's corners: recover their weights
+    // so the shader still receives weights on the original corners.
+    Eigen::Matrix3d m;
+    for (int k = 0; k < 3; ++k) m.col(k) = cam[static_cast<std::size_t>(k)];
+    const Eigen::Matrix3d inv = m.inverse();
+    std::array<Corner, 4> c;
+    for (int k = 0; k < n; ++k) {
+      const Vec3& p = poly[static_cast<std::size_t>(k)];
+      const bool original = n == 3 && p == cam[static_cast<std::size_t>(k)];
+      c[static_cast<std::size_t>(k)] = {p, original ? Vec3::Unit(k) : Vec3(inv * p)};
+    }
+    for (int k = 1; k + 1 < n; ++k) {
+      const Corner &c0 = c[0], &c1 = c[static_cast<std::size_t>(k)],
+                   &c2 = c[static_cast<std::size_t>(k + 1)];
+      r.fill_triangle(
+          view.project_camera(c0.p), view.project_camera(c1.p), view.project_camera(c2.p),
+          Rasterizer::Shader([&](double a, double b, double g) {
+            const Vec3 w = a * c0.w + b * c1.w + g * c2.w;
+            return (*shade)(w.x(), w.y(), w.z());
+          }),
+          Depth::Test);
+    }
   };
   const double scale = height / 540.0;
   auto draw_segment = [&](const Vec3& a, const Vec3& b, double width_px, const Color& color,
@@ -81,6 +115,7 @@ Image draw_world(const WorldScene& scene, const Camera& camera, int width, int h
 
   // Surfaces, each face flat-shaded; the side facing the eye picks the colour.
   for (const Surface& s : scene.surfaces) {
+    const bool textured = s.texture && !s.texture->empty() && s.uv.rows() == s.x.rows();
     for (Eigen::Index f = 0; f < s.faces.rows(); ++f) {
       const Vec3 a = s.x.row(s.faces(f, 0)), b = s.x.row(s.faces(f, 1)), c = s.x.row(s.faces(f, 2));
       Vec3 n = (b - a).cross(c - a);
@@ -88,11 +123,24 @@ Image draw_world(const WorldScene& scene, const Camera& camera, int width, int h
       if (!(len > 0)) continue;
       n /= len;
       const bool front = n.dot(view.eye() - (a + b + c) / 3.0) >= 0;
+      const std::array<Vec3, 3> cam = {view.to_camera(a), view.to_camera(b), view.to_camera(c)};
+      const Vec3 facing = front ? n : Vec3(-n);
+      if (textured) {
+        const float light = face_light(facing, view);
+        const Vec2 ua = s.uv.row(s.faces(f, 0)), ub = s.uv.row(s.faces(f, 1)),
+                   uc = s.uv.row(s.faces(f, 2));
+        const Rasterizer::Shader shade = [&](double wa, double wb, double wc) {
+          Color t = s.texture->at(wa * ua + wb * ub + wc * uc);
+          if (!front) t = mix(t, s.back, s.back_tint);
+          return Color((t * light).cwiseMin(1.0f));
+        };
+        draw_clipped(cam, &shade, Color::Zero());
+        continue;
+      }
       const Color base =
           front ? (s.face_colors.empty() ? s.front : s.face_colors[static_cast<std::size_t>(f)])
                 : s.back;
-      draw_clipped({view.to_camera(a), view.to_camera(b), view.to_camera(c)},
-                   shade_face(base, front ? n : Vec3(-n), view));
+      draw_clipped(cam, nullptr, shade_face(base, facing, view));
     }
   }
 

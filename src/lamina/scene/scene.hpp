@@ -47,9 +47,18 @@ struct Material {
   Anisotropy anisotropy;
 };
 
+/// A colour image over material space for pictures only (render, OBJ/MTL, Blender): material
+/// point (u, v) shows the image at (u / size.x, v / size.y), repeated, the image's bottom-left
+/// corner at material (0, 0). No image = the layer's plain colour.
+struct LayerTexture {
+  std::string image;    ///< absolute path once resolved; empty = none
+  Vec2 size{1.0, 1.0};  ///< metres covered by one copy of the image
+};
+
 struct Layer {
   std::string material;
   Vec3 color{0.85, 0.85, 0.8};  ///< linear RGB in [0, 1]
+  LayerTexture texture;
 };
 
 struct Placement {

@@ -238,6 +238,21 @@ SpecPtr<Placement> placement_spec() {
   return spec;
 }
 
+Codec<LayerTexture> layer_texture() {
+  auto spec = std::make_shared<ObjectSpec<LayerTexture>>();
+  spec->name = "layer_texture";
+  spec->doc = "A colour PNG over material space, shown by renders, OBJ/MTL and Blender.";
+  spec->fields = {
+      field("image", &LayerTexture::image, file_path("a PNG"), "",
+            "colour PNG, relative to the scene file; its bottom-left corner at material (0, 0)")
+          .required(),
+      field("size", &LayerTexture::size, vec2(above(0)), "m",
+            "material-space extent of one copy of the image (it repeats)"),
+  };
+  spec->omit = [](const LayerTexture& t) { return t.image.empty(); };
+  return object<LayerTexture>(spec);
+}
+
 SpecPtr<Layer> layer_spec() {
   auto spec = std::make_shared<ObjectSpec<Layer>>();
   spec->name = "layer";
@@ -246,6 +261,9 @@ SpecPtr<Layer> layer_spec() {
       field("material", &Layer::material, text("a material name"), "", "a key of materials")
           .required(),
       field("color", &Layer::color, color(), "", "linear RGB for previews"),
+      field("texture", &Layer::texture, layer_texture(), "",
+            "colour image for previews, in place of the colour")
+          .default_note("none"),
   };
   return spec;
 }
@@ -283,9 +301,9 @@ SpecPtr<Sheet> sheet_spec() {
       field("layers", &Sheet::layers, list(object<Layer>(layer_spec()), 1), "",
             "layer 0 on top, at most 32")
           .default_note("one layer of the only material, when exactly one is defined"),
-      field("layer_gap", &Sheet::layer_gap, number(above(0)), "m", "Δ, rest length of springs"),
+      field("layer_gap", &Sheet::layer_gap, number(above(0)), "m", "Δ, the gap the springs hold between layers, along the normal"),
       field("spring_stiffness", &Sheet::spring_stiffness, number(above(0)), "N/m",
-            "k, inter-layer adhesive springs"),
+            "k, inter-layer adhesive springs (against separation and shear alike)"),
       field("spring_break", &Sheet::spring_break, number(above(1)), "",
             "stretch ratio that breaks a spring for good"),
       field("spring_limit", &Sheet::spring_limit, ratio_limits(), "",

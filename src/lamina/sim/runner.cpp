@@ -19,6 +19,7 @@
 #include "lamina/core/hash.hpp"
 #include "lamina/core/version.hpp"
 #include "lamina/io/checkpoint.hpp"
+#include "lamina/io/image.hpp"
 #include "lamina/io/pvd_collection.hpp"
 #include "lamina/io/run_folder.hpp"
 #include "lamina/scene/scene_io.hpp"
@@ -93,6 +94,27 @@ class Progress {
   int frames_;
 };
 
+/// Each layer's colour texture, read (empty for a layer without one). A file that is not a
+/// readable PNG is an invalid scene, named by its field; it is read before the run folder
+/// is touched, so a bad image loses nothing.
+std::vector<std::optional<Image>> read_layer_textures(const Scene& scene,
+                                                      const std::string& scene_file) {
+  std::vector<std::optional<Image>> out;
+  for (std::size_t l = 0; l < scene.sheet.layers.size(); ++l) {
+    const LayerTexture& t = scene.sheet.layers[l].texture;
+    out.emplace_back();
+    if (t.image.empty()) continue;
+    try {
+      out.back() = read_png(t.image);
+    } catch (const Error& e) {
+      throw Error(e.kind() == ErrorKind::Io ? ErrorKind::InvalidScene : e.kind(),
+                  scene_file + ": /sheet/layers/" + std::to_string(l) + "/texture/image",
+                  std::string(e.what()) + "; expected a colour PNG");
+    }
+  }
+  return out;
+}
+
 std::vector<std::string> ply_comments(const Simulation& sim, int layer) {
   return {"lamina " + version() + " " + git_hash(), "scene " + sim.scene().name,
           "layer " + std::to_string(layer), "frame " + std::to_string(sim.frame()),
@@ -133,11 +155,17 @@ class Driver {
     for (int l = 0; l < static_cast<int>(sim_.layers().size()); ++l) {
       const LayerFrame fr = sim_.layer_frame(l);
       files.push_back(folder_.write_layer(l, sim_.frame(), fr, ply_comments(sim_, l)));
-      if (write_obj_)
+      if (write_obj_) {
+        // A textured layer's texture coordinates are in units of its image, so any viewer
+        // repeats the image as the renderer does; others span the sheet's box.
+        const Layer& layer = sim_.scene().sheet.layers[static_cast<std::size_t>(l)];
+        const bool textured = !layer.texture.image.empty();
+        const Vec2 uv_min = textured ? Vec2::Zero().eval() : Vec2(uv_box_.min());
+        const Vec2 uv_size = textured ? layer.texture.size : Vec2(uv_box_.sizes());
         for (const std::string& f :
-             folder_.write_layer_obj(l, sim_.frame(), fr, sim_.scene().sheet.layers[l].color,
-                                     uv_box_.min(), uv_box_.sizes()))
+             folder_.write_layer_obj(l, sim_.frame(), fr, layer.color, uv_min, uv_size, textured))
           files.push_back(f);
+      }
       if (write_vtu_) {
         const std::string vtu = folder_.write_layer_vtu(l, sim_.frame(), sim_.time(), fr);
         pvd_.add(sim_.time(), l, vtu);
@@ -301,10 +329,13 @@ RunOutcome run_scene(const RunRequest& req) {
                                       static_cast<std::size_t>(threads));
   const std::string resolved_text = scene_to_json(scene).dump(2) + "\n";
   const std::string scene_hash = scene_fingerprint(scene);
+  const auto textures = read_layer_textures(scene, req.scene_path.string());
   Simulation sim(scene);
 
   const RunFolder folder = RunFolder::create(out, req.force);
   write_file_atomic(folder.root() / "scene.resolved.json", resolved_text);
+  for (std::size_t l = 0; l < textures.size(); ++l)
+    if (textures[l]) folder.write_layer_texture(static_cast<int>(l), *textures[l]);
   auto log = make_logger(folder, true, req.verbosity);
   log->info("lamina {} ({}) scene '{}' → {}", version(), git_hash(), scene.name, out.string());
   log->info("{} triangles, {} vertices, {} layers, {} nodes; {} threads", sim.mesh().num_faces(),
@@ -385,6 +416,14 @@ RunOutcome resume_run(const ResumeRequest& req) {
   const int threads = thread_count(req.threads);
   tbb::global_control threads_control(tbb::global_control::max_allowed_parallelism,
                                       static_cast<std::size_t>(threads));
+  // A texture lost from the folder is copied again from the scene's image.
+  std::vector<std::optional<Image>> textures;
+  for (std::size_t l = 0; l < scene.sheet.layers.size(); ++l)
+    if (!scene.sheet.layers[l].texture.image.empty() &&
+        !fs::exists(folder.texture_path(static_cast<int>(l)))) {
+      if (textures.empty()) textures = read_layer_textures(scene, resolved.string());
+      folder.write_layer_texture(static_cast<int>(l), *textures[l]);
+    }
   Simulation sim(scene, *ckpt);
   auto log = make_logger(folder, false, req.verbosity);
   for (const auto& k : skipped) log->warn("skipped checkpoint {}", k);
