@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "lamina/core/atomic_file.hpp"
+#include "lamina/io/image.hpp"
 #include "lamina/io/obj_export.hpp"
 #include "lamina/io/ply.hpp"
 #include "lamina/io/pvd_collection.hpp"
@@ -352,6 +353,86 @@ TEST(ExportRun, PlyOnlyRunMakesNoObjOrVtuFolders) {
   EXPECT_FALSE(std::filesystem::exists(out / "obj"));
   EXPECT_FALSE(std::filesystem::exists(out / "vtu"));
   EXPECT_FALSE(std::filesystem::exists(out / "lamina.pvd"));
+}
+
+TEST(ObjExport, ATexturedMtlMapsTheImageOverAWhiteDiffuse) {
+  const std::string mtl =
+      encode_layer_mtl("lamina_layer1", Vec3(0.2, 0.3, 0.4), "../textures/layer1.png");
+  EXPECT_NE(mtl.find("\nKd 1 1 1\n"), std::string::npos) << mtl;
+  EXPECT_NE(mtl.find("\nmap_Kd ../textures/layer1.png\n"), std::string::npos) << mtl;
+  EXPECT_EQ(encode_layer_mtl("lamina_layer1", Vec3(0.2, 0.3, 0.4)).find("map_Kd"),
+            std::string::npos);
+}
+
+// A two-layer strip whose lower layer carries a 4×2 colour image over 0.05 m × 0.1 m.
+std::string textured_scene(const std::filesystem::path& image) {
+  return R"({"version": 1, "name": "textured", "time": {"frames": 1, "substeps": 2},
+    "materials": {"paper": {}},
+    "sheet": {"size": [0.2, 0.1],
+              "layers": [{"material": "paper"},
+                         {"material": "paper",
+                          "texture": {"image": ")" +
+         image.string() + R"(", "size": [0.05, 0.1]}}]},
+    "mesh": {"max_edge": 0.05, "min_edge": 0.05},
+    "handles": [{"region": {"box": [[0, 0], [0.02, 0.1]]}}],
+    "output": {"formats": ["ply", "obj"]}})";
+}
+
+TEST(ExportRun, ALayerTextureIsCopiedIntoTheRunAndMappedByItsOwnSize) {
+  const auto dir = test::fresh_dir("export_texture");
+  Image img(4, 2);
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 4; ++x) {
+      std::uint8_t* p = img.at(x, y);
+      p[0] = static_cast<std::uint8_t>(60 * x), p[1] = static_cast<std::uint8_t>(200 * y);
+      p[2] = 77;
+    }
+  write_png(dir / "tex.png", img);
+  write_file_atomic(dir / "scene.json", textured_scene(dir / "tex.png"));
+  const auto out = dir / "out";
+  const auto r = test::run_command(test::lamina_binary() + " run " + (dir / "scene.json").string() +
+                                   " --progress none -o " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+
+  // The run keeps its own copy, pixel for pixel, so the folder renders anywhere.
+  ASSERT_TRUE(std::filesystem::exists(out / "textures/layer1.png"));
+  EXPECT_FALSE(std::filesystem::exists(out / "textures/layer0.png"));
+  EXPECT_EQ(read_png(out / "textures/layer1.png").rgb, img.rgb);
+  const std::string mtl = read_file(out / "obj/layer1.mtl");
+  EXPECT_NE(mtl.find("\nmap_Kd ../textures/layer1.png\n"), std::string::npos) << mtl;
+  EXPECT_EQ(read_file(out / "obj/layer0.mtl").find("map_Kd"), std::string::npos);
+
+  // Texture coordinates: layer 1's are u / 0.05, v / 0.1 (repeating past 1); layer 0's span
+  // the sheet's box, [0, 1].
+  for (int layer = 0; layer < 2; ++layer) {
+    const std::string stem = "layer" + std::to_string(layer) + "_00001";
+    const LayerFrame ply = read_layer_ply(out / "frames" / (stem + ".ply"));
+    const ObjCounts obj = parse_obj(read_file(out / "obj" / (stem + ".obj")));
+    ASSERT_EQ(obj.vt, ply.uv.rows());
+    double largest = 0.0;
+    for (Eigen::Index i = 0; i < ply.uv.rows(); ++i) {
+      const Vec2 want = layer == 1 ? Vec2(ply.uv(i, 0) / 0.05, ply.uv(i, 1) / 0.1)
+                                   : Vec2(ply.uv(i, 0) / 0.2, ply.uv(i, 1) / 0.1);
+      EXPECT_LT((obj.texcoords[static_cast<std::size_t>(i)] - want).norm(), 1e-6) << i;
+      largest = std::max(largest, obj.texcoords[static_cast<std::size_t>(i)].x());
+    }
+    EXPECT_NEAR(largest, layer == 1 ? 4.0 : 1.0, 1e-6);
+  }
+}
+
+TEST(ExportRun, ALayerTextureThatIsNotAPngIsAnInvalidSceneAndTouchesNothing) {
+  const auto dir = test::fresh_dir("export_bad_texture");
+  write_file_atomic(dir / "tex.png", "not a png");
+  write_file_atomic(dir / "scene.json", textured_scene(dir / "tex.png"));
+  const auto out = dir / "out";
+  std::filesystem::create_directories(out);
+  write_file_atomic(out / "keep.txt", "earlier work");
+  const auto r = test::run_command(test::lamina_binary() + " run " + (dir / "scene.json").string() +
+                                   " --progress none --force -o " + out.string());
+  EXPECT_EQ(r.exit_code, 65) << r.err;
+  EXPECT_NE(r.err.find("/sheet/layers/1/texture/image"), std::string::npos) << r.err;
+  EXPECT_EQ(read_file(out / "keep.txt"), "earlier work");
+  EXPECT_FALSE(std::filesystem::exists(out / "manifest.json"));
 }
 
 }  // namespace

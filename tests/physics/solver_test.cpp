@@ -111,6 +111,42 @@ TEST(Solver, PcgReportsBreakdownOnIndefiniteMatrix) {
   EXPECT_FALSE(r.converged);
 }
 
+TEST(Spring, TheAdhesiveHoldsTheUpperNodeAlongTheNormalAgainstShearToo) {
+  const double L = 1.5e-4, k = 2e4;
+  const Vec3 xb(0.1, 0.2, 0.3), n = Vec3(0.2, -0.1, 1.0).normalized();
+  // At rest a gap above along n: no force, no energy.
+  EXPECT_LT(adhesive_force(xb + L * n, xb, n, L, k).norm(), 1e-15 * k);
+  EXPECT_LT(adhesive_energy(xb + L * n, xb, n, L, k), 1e-20 * k * L * L);
+  // Sheared by s across n at the rest length of a length-only spring (so that spring feels
+  // nothing): the adhesive pulls back with k s, straight across.
+  const Vec3 across = n.cross(Vec3::UnitX()).normalized();
+  const double shear = 0.5 * L;
+  const Vec3 tilted = xb + std::sqrt(L * L - shear * shear) * n + shear * across;
+  EXPECT_NEAR(spring_force(tilted, xb, L, k).norm(), 0.0, 1e-12 * k * L);
+  const Vec3 f = adhesive_force(tilted, xb, n, L, k);
+  EXPECT_NEAR(f.dot(across), -k * shear, 1e-9 * k * L);
+  // Gradient and stiffness by finite differences, the stiffness exact (k I, n held fixed).
+  const int before = test::fd_checks_run();
+  for (const Vec3& xa : {tilted, Vec3(xb + 1.3 * L * n), Vec3(xb - 0.7 * L * n + 0.2 * L * across)}) {
+    auto energy = [&](const Eigen::VectorXd& q) { return adhesive_energy(q, xb, n, L, k); };
+    const Vec3 fa = adhesive_force(xa, xb, n, L, k);
+    EXPECT_LT(test::fd_gradient_error(energy, xa, -fa, 1e-9) / std::max(1e-9, fa.norm()), 1e-5);
+    EXPECT_LT(test::fd_jacobian_error(
+                  [&](const Eigen::VectorXd& q) {
+                    return Eigen::VectorXd(-adhesive_force(q, xb, n, L, k));
+                  },
+                  xa, adhesive_stiffness(xa, xb, n, L, k), 1e-10),
+              1e-4);
+    EXPECT_EQ(adhesive_stiffness(xa, xb, n, L, k), k * Mat3::Identity());
+  }
+  EXPECT_GE(test::fd_checks_run() - before, 6);
+  // A zero normal (a node of no element) falls back to the length spring.
+  const Vec3 far = xb + 1.2 * L * Vec3::UnitZ();
+  EXPECT_EQ(adhesive_force(far, xb, Vec3::Zero(), L, k), spring_force(far, xb, L, k));
+  EXPECT_EQ(adhesive_stiffness(far, xb, Vec3::Zero(), L, k), spring_stiffness(far, xb, L, k));
+  EXPECT_EQ(adhesive_energy(far, xb, Vec3::Zero(), L, k), spring_energy(far, xb, L, k));
+}
+
 TEST(Spring, ForceAndStiffness) {
   const double L = 1.5e-4, k = 2e4;
   const Vec3 xb(0.1, 0.2, 0.3);

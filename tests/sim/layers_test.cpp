@@ -49,5 +49,32 @@ TEST(Layers, TwoAttachedLayersPullLikeOneSheetOfTheirSummedThickness) {
   }
 }
 
+TEST(Layers, ALayerLyingOnAHeldLayerStaysOnItUnderGravity) {
+  // Layer 1 held flat everywhere, layer 0 free on top of it, gravity down. A spring that
+  // only keeps its length makes each upper node an inverted pendulum of length Δ, which
+  // topples within milliseconds; the adhesive (spring.hpp) holds it a gap above its partner
+  // along the normal. Its sag under its own weight is m g / k ≈ 5 nm, 3e-5 of the gap.
+  const Scene scene = test::scene_from(R"({
+    "version": 1, "fracture": { "enabled": false }, "time": { "frames": 10 },
+    "materials": { "paper": {} },
+    "sheet": { "size": [0.2, 0.1], "layers": [ { "material": "paper" }, { "material": "paper" } ] },
+    "mesh": { "max_edge": 0.02 },
+    "handles": [ { "region": { "box": [[-0.001, -0.001], [0.201, 0.101]] }, "layers": [1] } ]
+  })");
+  Simulation sim(scene);
+  int swaps = 0;
+  for (int f = 0; f < scene.time.frames; ++f) swaps += sim.advance_frame().layer_swaps;
+  EXPECT_EQ(swaps, 0);
+  const double gap = scene.sheet.layer_gap;
+  double worst = 0.0;
+  for (const Spring& sp : sim.model().springs) {
+    ASSERT_TRUE(sp.alive);
+    const Vec3 d = (sim.state().x.row(sp.a) - sim.state().x.row(sp.b)).transpose();
+    worst = std::max(worst, (d - gap * Vec3::UnitZ()).norm());
+  }
+  ASSERT_GT(sim.model().springs.size(), 20u);
+  EXPECT_LT(worst, 1e-3 * gap);
+}
+
 }  // namespace
 }  // namespace lamina
