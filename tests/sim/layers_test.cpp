@@ -1,5 +1,7 @@
-// Several layers in whole runs (paper §8, Figure 2a): attached layers pulled in-plane act as
-// one sheet of their summed thickness, and no spring breaks doing it.
+// Several layers in whole runs (paper §8, Figure 2): attached layers pulled in-plane act as
+// one sheet of their summed thickness, and no spring breaks doing it; a layer lying on a held
+// one stays on it; two layers of different toughness torn out of plane crack along
+// different edges and delaminate along the tear.
 #include <gtest/gtest.h>
 
 #include "sim_fixture.hpp"
@@ -74,6 +76,83 @@ TEST(Layers, ALayerLyingOnAHeldLayerStaysOnItUnderGravity) {
   }
   ASSERT_GT(sim.model().springs.size(), 20u);
   EXPECT_LT(worst, 1e-3 * gap);
+}
+
+// Paper Figure 2b: a 0.2 m × 0.1 m sheet of two layers, notched 1 cm at the middle of its top
+// edge, layer 0 half as tough as layer 1. The top strips left and right of the notch are held
+// in both layers; `lift` moves the right one 8 cm out of the plane in 0.5 s (a tear, mode
+// III), `slide` 1 mm in-plane away from the notch (the control, below any threshold).
+Scene two_layer_tear(const std::string& translate) {
+  return test::scene_from(R"({
+    "version": 1, "time": { "frames": 10 },
+    "materials": { "weak": { "toughness": 60 }, "strong": { "toughness": 120 } },
+    "sheet": { "size": [0.2, 0.1], "notches": [[[0.1, 0.1], [0.1, 0.09]]],
+               "layers": [ { "material": "weak" }, { "material": "strong" } ] },
+    "mesh": { "max_edge": 0.015, "min_edge": 0.0075 },
+    "fracture": { "max_cuts_per_frame": 20 },
+    "handles": [
+      { "region": { "box": [[0, 0.07], [0.09, 0.1]] } },
+      { "region": { "box": [[0.11, 0.07], [0.2, 0.1]] },
+        "keyframes": [ { "t": 0, "translate": [0, 0, 0] }, { "t": 0.5, "translate": )" +
+                          translate + R"( } ] } ]
+  })");
+}
+
+TEST(Layers, TwoLayersOfDifferentToughnessTearOutOfPlaneAlongDifferentEdges) {
+  const Scene scene = two_layer_tear("[0, 0, 0.08]");
+  Simulation sim(scene);
+  const int springs = static_cast<int>(sim.model().springs.size());
+  FrameStats last;
+  for (int f = 0; f < scene.time.frames; ++f) last = sim.advance_frame();
+  // Both layers cracked beyond the notch (one edge at this size).
+  ASSERT_EQ(last.cuts.size(), 2u);
+  EXPECT_GE(last.cuts[0], 10);
+  EXPECT_GE(last.cuts[1], 10);
+  // Along different paths: many edges are cut in one layer only, each way.
+  const MaterialMesh& m = sim.mesh();
+  int only0 = 0, only1 = 0;
+  std::vector<Vec2> tear;  // material points on cracks made during the run
+  for (const ConstrainedEdge& e : m.edges) {
+    if (e.kind != EdgeKind::Cut) continue;
+    only0 += e.layer_mask == 1u;
+    only1 += e.layer_mask == 2u;
+    tear.push_back(0.5 * (m.X.row(e.va) + m.X.row(e.vb)).transpose());
+  }
+  std::printf("cuts %d / %d, layer 0 only %d, layer 1 only %d, springs %d -> %d\n",
+              last.cuts[0], last.cuts[1], only0, only1, springs, last.springs_alive);
+  EXPECT_GE(only0, 5);
+  EXPECT_GE(only1, 5);
+  // Springs broke, along the tear: nine in ten within 2.5 cm of a crack (measured 158 of 160;
+  // the other two at the corners of the lifted handle, where the sheet kinks over its edge).
+  EXPECT_LE(last.springs_alive, springs - 10);
+  int broken = 0, near_tear = 0;
+  for (const Spring& sp : sim.model().springs) {
+    if (sp.alive) continue;
+    ++broken;
+    const Vec2 X = m.X.row(sim.model().node_vertex[static_cast<std::size_t>(sp.a)]).transpose();
+    double nearest = 1e9;
+    for (const Vec2& p : tear) nearest = std::min(nearest, (p - X).norm());
+    near_tear += nearest < 0.025;
+  }
+  std::printf("%d of %d broken springs within 2.5 cm of a crack\n", near_tear, broken);
+  EXPECT_EQ(broken, static_cast<int>(sim.model().springs.size()) - last.springs_alive);
+  EXPECT_GE(near_tear, 0.9 * broken);
+}
+
+TEST(Layers, TheSameSheetPulledInPlaneBelowThresholdKeepsEverySpring) {
+  const Scene scene = two_layer_tear("[0.001, 0, 0]");
+  Simulation sim(scene);
+  FrameStats last;
+  int cuts = 0;
+  for (int f = 0; f < scene.time.frames; ++f) {
+    last = sim.advance_frame();
+    cuts += last.new_cuts;
+  }
+  EXPECT_EQ(cuts, 0);
+  EXPECT_EQ(last.springs_alive, static_cast<int>(sim.model().springs.size()));
+  // It was loaded: the handle pulls the sheet towards +x (measured 0.54 N).
+  ASSERT_EQ(last.handle_forces.size(), 2u);
+  EXPECT_GT(last.handle_forces[1].x(), 0.25);
 }
 
 }  // namespace
