@@ -235,5 +235,100 @@ TEST(Amg, OneAndTwoThreadsGiveTheSameBits) {
   }
 }
 
+// Two paper layers on a 30×30 grid joined by the default adhesive springs (2·10⁴ N/m, some
+// 10⁴ times the nodes' mass over Δt²), in the problem's stretched, bumped shape; two corners
+// of the top layer pinned.
+SheetProblem two_layer_problem() {
+  const MaterialMesh mesh = test::grid_mesh(0.3, 0.3, 30, 30);
+  Scene scene = test::paper_scene();
+  scene.sheet.layers.push_back(scene.sheet.layers.front());
+  SheetProblem one = sheet_problem(0.3, 30);
+  SheetProblem p;
+  p.model = build_sheet_model(scene, mesh, std::vector<LayerTopology>(2, test::uncut_topology(mesh)));
+  const int N = p.model.num_nodes();
+  p.state.x.resize(N, 3);
+  p.state.v = Points3::Zero(N, 3);
+  for (int n = 0; n < N; ++n) {
+    const int vtx = p.model.node_vertex[static_cast<std::size_t>(n)];
+    p.state.x.row(n) = one.state.x.row(vtx);
+    p.state.x(n, 2) -= scene.sheet.layer_gap * p.model.node_layer[static_cast<std::size_t>(n)];
+  }
+  p.pinned.assign(static_cast<std::size_t>(N), 0);
+  p.pinned[0] = p.pinned[30] = 1;
+  p.target = p.state.x;
+  return p;
+}
+
+TEST(Amg, RelaxingSpringPairsTogetherSolvesTwoLayersInFarFewerIterations) {
+  const SheetProblem start = two_layer_problem();
+  ASSERT_EQ(start.model.springs.size(), 31u * 31u);
+  SheetProblem grouped = start, single = start;
+  AmgOptions off;
+  off.relax_groups = false;
+  const StepReport g = step_with(grouped, PreconditionerKind::Amg, 1e-11);
+  const StepReport s = step_with(single, PreconditionerKind::Amg, 1e-11, off);
+  ASSERT_TRUE(g.pcg.converged && s.pcg.converged);
+  std::printf("PCG iterations: %d with spring pairs relaxed together, %d node by node\n",
+              g.pcg.iterations, s.pcg.iterations);
+  EXPECT_LT(3 * g.pcg.iterations, s.pcg.iterations);  // measured 63 against 426
+  // The same velocities, to the tolerance.
+  const double scale = single.state.v.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 0.0);
+  EXPECT_LT((grouped.state.v - single.state.v).cwiseAbs().maxCoeff(), 1e-5 * scale);
+}
+
+TEST(Amg, TheVCycleWithGroupsStaysSymmetricAndKeepsFixedNodesAtZero) {
+  const SheetProblem p = two_layer_problem();
+  // The assembled matrix of a step, groups from the springs; node 0 (pinned) is in a group.
+  Integrator integ(p.model);
+  BlockMatrix A;
+  std::vector<std::pair<int, int>> edges;
+  for (const auto& e : p.model.elements)
+    for (int i = 0; i < 3; ++i) edges.emplace_back(e.nodes[i], e.nodes[(i + 1) % 3]);
+  std::vector<std::vector<int>> groups;
+  for (const Spring& sp : p.model.springs) {
+    edges.emplace_back(sp.a, sp.b);
+    groups.push_back({sp.a, sp.b});
+  }
+  A.build_pattern(p.model.num_nodes(), edges);
+  Rng rng(5);
+  for (int i = 0; i < A.block_rows(); ++i) {
+    for (int k = A.row_start()[static_cast<std::size_t>(i)];
+         k < A.row_start()[static_cast<std::size_t>(i) + 1]; ++k) {
+      const int j = A.cols()[static_cast<std::size_t>(k)];
+      if (j < i) continue;
+      Mat3 B = Mat3::Zero();
+      if (j != i) {
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) B(r, c) = rng.uniform(-1, 1);
+        A.block(k) = B;
+        A.block(A.find(j, i)) = B.transpose();
+      }
+    }
+  }
+  // Diagonally dominant: SPD.
+  for (int i = 0; i < A.block_rows(); ++i)
+    A.block(A.diagonal(i)) += 60.0 * Mat3::Identity();
+  Amg amg;
+  amg.setup_structure(A, edges, groups);
+  amg.setup_numeric(A, p.pinned, p.state.x);
+  const Eigen::Index n = 3 * A.block_rows();
+  Eigen::VectorXd u(n), v(n), Pu(n), Pv(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const bool fixed = p.pinned[static_cast<std::size_t>(k / 3)] != 0;
+    u[k] = fixed ? 0.0 : rng.uniform(-1, 1);
+    v[k] = fixed ? 0.0 : rng.uniform(-1, 1);
+  }
+  amg.apply(u, Pu);
+  amg.apply(v, Pv);
+  EXPECT_NEAR(u.dot(Pv), v.dot(Pu), 1e-10 * std::abs(u.dot(Pv)));
+  EXPECT_GT(u.dot(Pu), 0.0);
+  EXPECT_EQ(Pu.segment<3>(0), Vec3::Zero());
+  EXPECT_EQ(Pu.segment<3>(90), Vec3::Zero());
+  // A node in two groups is refused.
+  Amg bad;
+  EXPECT_THROW(bad.setup_structure(A, edges, {{0, 1}, {1, 2}}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace lamina

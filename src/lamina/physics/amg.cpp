@@ -5,6 +5,8 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "lamina/core/parallel.hpp"
 
@@ -148,7 +150,100 @@ void Amg::setup_structure(const BlockMatrix& A) {
   setup_structure(A, edges);
 }
 
+void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges,
+                          const std::vector<std::vector<int>>& groups) {
+  setup_structure(A, edges);
+  if (!options_.relax_groups) return;
+  const BlockMatrix& A0 = levels_[0].A;
+  const int n = A0.block_rows();
+  std::vector<int> group_of(at(n), -1);
+  group_nodes_.clear();
+  for (const std::vector<int>& g : groups) {
+    if (g.size() < 2 || static_cast<int>(g.size()) > kMaxGroup)
+      throw std::invalid_argument("Amg: a group has " + std::to_string(g.size()) +
+                                  " nodes, expected 2 to " + std::to_string(kMaxGroup));
+    std::vector<int> nodes = g;
+    std::sort(nodes.begin(), nodes.end());
+    for (int i : nodes) {
+      if (i < 0 || i >= n || group_of[at(i)] >= 0)
+        throw std::invalid_argument("Amg: group node " + std::to_string(i) +
+                                    " is out of range or in two groups");
+      group_of[at(i)] = static_cast<int>(group_nodes_.size());
+    }
+    group_nodes_.push_back(std::move(nodes));
+  }
+  group_blocks_.assign(group_nodes_.size(), {});
+  for (std::size_t g = 0; g < group_nodes_.size(); ++g) {
+    const std::vector<int>& m = group_nodes_[g];
+    for (int p : m)
+      for (int q : m) group_blocks_[g].push_back(A0.find(p, q));
+  }
+  group_inv_.assign(group_nodes_.size(), Eigen::MatrixXd());
+  // Colour the units in order of their first node: no two coupled units share a colour.
+  std::vector<int> color(at(n), -1);
+  std::vector<int> seen;
+  unit_colors_.clear();
+  for (int i = 0; i < n; ++i) {
+    const int g = group_of[at(i)];
+    if (g >= 0 && group_nodes_[at(g)].front() != i) continue;
+    const std::vector<int> single{i};
+    const std::vector<int>& members = g >= 0 ? group_nodes_[at(g)] : single;
+    for (int m : members)
+      for (int k = A0.row_start()[at(m)]; k < A0.row_start()[at(m) + 1]; ++k) {
+        const int c = color[at(A0.cols()[at(k)])];
+        if (c >= 0) seen[at(c)] = i;
+      }
+    int c = 0;
+    while (c < static_cast<int>(seen.size()) && seen[at(c)] == i) ++c;
+    if (c == static_cast<int>(seen.size())) {
+      seen.push_back(-1);
+      unit_colors_.emplace_back();
+    }
+    for (int m : members) color[at(m)] = c;
+    unit_colors_[at(c)].push_back(g >= 0 ? -1 - g : i);
+  }
+}
+
+void Amg::invert_groups() {
+  const Level& f = levels_[0];
+  const BlockMatrix& A0 = f.A;
+  tbb::parallel_for(std::size_t(0), group_nodes_.size(), [&](std::size_t g) {
+    const std::vector<int>& m = group_nodes_[g];
+    const int k = static_cast<int>(m.size());
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(3 * k, 3 * k);
+    for (int p = 0; p < k; ++p)
+      for (int q = 0; q < k; ++q) {
+        const int b = group_blocks_[g][at(p * k + q)];
+        if (b >= 0) M.block<3, 3>(3 * p, 3 * q) = A0.block(b);
+      }
+    // Fixed members: decoupled identity rows, zeroed in the inverse (they stay at zero).
+    for (int p = 0; p < k; ++p) {
+      if (!f.fixed[at(m[at(p)])]) continue;
+      M.block(3 * p, 0, 3, 3 * k).setZero();
+      M.block(0, 3 * p, 3 * k, 3).setZero();
+      M.block<3, 3>(3 * p, 3 * p).setIdentity();
+    }
+    Eigen::LDLT<Eigen::MatrixXd> ldlt(M);
+    Eigen::MatrixXd inv = ldlt.solve(Eigen::MatrixXd::Identity(3 * k, 3 * k));
+    if (ldlt.info() != Eigen::Success || !inv.allFinite()) {
+      // A singular group falls back to its members' own diagonal blocks.
+      inv.setZero();
+      for (int p = 0; p < k; ++p) inv.block<3, 3>(3 * p, 3 * p) = f.dinv[at(m[at(p)])];
+    }
+    for (int p = 0; p < k; ++p) {
+      if (!f.fixed[at(m[at(p)])]) continue;
+      inv.block(3 * p, 0, 3, 3 * k).setZero();
+      inv.block(0, 3 * p, 3 * k, 3).setZero();
+    }
+    group_inv_[g] = std::move(inv);
+  });
+}
+
 void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges) {
+  group_nodes_.clear();
+  group_blocks_.clear();
+  group_inv_.clear();
+  unit_colors_.clear();
   const int nb = options_.rotations ? 2 : 1;  // coarse block rows per aggregate
   levels_.clear();
   levels_.emplace_back();
@@ -478,6 +573,7 @@ void Amg::refresh_fine(const BlockMatrix& A, const std::vector<char>& fixed) {
     f.dinv[at(i)] = f.fixed[at(i)] ? Mat3(Mat3::Zero())
                                    : invert_block(f.A.block(f.A.diagonal(static_cast<int>(i))));
   });
+  invert_groups();
 }
 
 void Amg::setup_numeric(const BlockMatrix& A, const std::vector<char>& fixed,
@@ -523,6 +619,7 @@ void Amg::setup_numeric(const BlockMatrix& A, const std::vector<char>& fixed,
         f.dinv[at(i)] = invert_block(Af.block(Af.diagonal(static_cast<int>(i))));
       }
     });
+    if (l == 0) invert_groups();
     if (l + 1 == L) break;
     Level& c = levels_[at(l) + 1];
     const int nc = c.n / nb;
@@ -630,6 +727,10 @@ void Amg::smooth(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwa
   }
   // Gauss–Seidel: within one colour no two nodes are coupled, so each update reads only other
   // colours' values.
+  if (l == 0 && !group_nodes_.empty()) {
+    smooth_units(b, x, forward);
+    return;
+  }
   const int C = static_cast<int>(f.colors.size());
   for (int sweep = 0; sweep < options_.sweeps; ++sweep) {
     for (int cc = 0; cc < C; ++cc) {
@@ -641,6 +742,61 @@ void Amg::smooth(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwa
         const Vec3 xi = x.segment<3>(3 * i);
         const Vec3 s = b.segment<3>(3 * i) - A.multiply_row(i, x) + A.block(A.diagonal(i)) * xi;
         x.segment<3>(3 * i) = f.dinv[at(i)] * s;
+      });
+    }
+  }
+}
+
+void Amg::smooth_units(const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const {
+  const Level& f = levels_[0];
+  const BlockMatrix& A = f.A;
+  using Work = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3 * kMaxGroup, 1>;
+  const int C = static_cast<int>(unit_colors_.size());
+  for (int sweep = 0; sweep < options_.sweeps; ++sweep) {
+    for (int cc = 0; cc < C; ++cc) {
+      const std::vector<int>& units = unit_colors_[at(forward ? cc : C - 1 - cc)];
+      for_rows(static_cast<Index>(units.size()), [&](Index u) {
+        const int unit = units[at(u)];
+        if (unit >= 0) {
+          const int i = unit;
+          if (f.fixed[at(i)]) return;
+          const Vec3 xi = x.segment<3>(3 * i);
+          const Vec3 s = b.segment<3>(3 * i) - A.multiply_row(i, x) + A.block(A.diagonal(i)) * xi;
+          x.segment<3>(3 * i) = f.dinv[at(i)] * s;
+          return;
+        }
+        // A group: b − Σ_{j outside} A_ij x_j for each member, then all members at once.
+        const std::size_t g = at(-1 - unit);
+        const std::vector<int>& m = group_nodes_[g];
+        const int k = static_cast<int>(m.size());
+        if (k == 2) {  // two layers: fixed-size 6×6 arithmetic
+          const int i = m[0], j = m[1];
+          const int bij = group_blocks_[g][1], bji = group_blocks_[g][2];
+          Eigen::Matrix<double, 6, 1> s2;
+          s2.head<3>() = b.segment<3>(3 * i) - A.multiply_row(i, x) +
+                         A.block(A.diagonal(i)) * x.segment<3>(3 * i);
+          s2.tail<3>() = b.segment<3>(3 * j) - A.multiply_row(j, x) +
+                         A.block(A.diagonal(j)) * x.segment<3>(3 * j);
+          if (bij >= 0) s2.head<3>() += A.block(bij) * x.segment<3>(3 * j);
+          if (bji >= 0) s2.tail<3>() += A.block(bji) * x.segment<3>(3 * i);
+          const Eigen::Matrix<double, 6, 1> y2 =
+              Eigen::Map<const Eigen::Matrix<double, 6, 6>>(group_inv_[g].data()) * s2;
+          if (!f.fixed[at(i)]) x.segment<3>(3 * i) = y2.head<3>();
+          if (!f.fixed[at(j)]) x.segment<3>(3 * j) = y2.tail<3>();
+          return;
+        }
+        Work s(3 * k), y(3 * k);
+        for (int p = 0; p < k; ++p) {
+          Vec3 sp = b.segment<3>(3 * m[at(p)]) - A.multiply_row(m[at(p)], x);
+          for (int q = 0; q < k; ++q) {
+            const int blk = group_blocks_[g][at(p * k + q)];
+            if (blk >= 0) sp += A.block(blk) * x.segment<3>(3 * m[at(q)]);
+          }
+          s.segment<3>(3 * p) = sp;
+        }
+        y.noalias() = group_inv_[g] * s;
+        for (int p = 0; p < k; ++p)
+          if (!f.fixed[at(m[at(p)])]) x.segment<3>(3 * m[at(p)]) = y.segment<3>(3 * p);
       });
     }
   }

@@ -23,6 +23,7 @@
 /// Every loop writes whole rows and every sum runs in a fixed order, so the result is the same
 /// bits for any thread count. apply() allocates nothing.
 #include <Eigen/Cholesky>
+#include <Eigen/Dense>
 #include <Eigen/Core>
 #include <utility>
 #include <vector>
@@ -53,6 +54,9 @@ struct AmgOptions {
   /// misses (fewer iterations, a wider coarse stencil).
   bool smoothed = false;
   double prolongation_weight = 4.0 / 3.0;
+  /// Relax the node groups given to setup_structure together on level 0 (false: node by
+  /// node, as without groups).
+  bool relax_groups = true;
 };
 
 class Amg final : public Preconditioner {
@@ -64,6 +68,13 @@ class Amg final : public Preconditioner {
   /// the membrane edges rather than A's full pattern (which also holds hinge diagonals) keeps
   /// aggregates compact.
   void setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges);
+  /// As above, and the level-0 Gauss–Seidel relaxes each of `groups` (disjoint lists of at
+  /// least two and at most kMaxGroup nodes, coupled along `edges`) as one block: its nodes'
+  /// unknowns are solved together against the rest. For nodes joined by stiff springs (the
+  /// layers at one vertex), which a node-by-node sweep can hardly move apart from each other.
+  void setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges,
+                       const std::vector<std::vector<int>>& groups);
+  static constexpr int kMaxGroup = 32;
   /// As above, aggregating the graph of A's off-diagonal blocks.
   void setup_structure(const BlockMatrix& A);
 
@@ -130,7 +141,18 @@ class Amg final : public Preconditioner {
   void fill_fine(const BlockMatrix& A, const std::vector<char>& fixed);
   void cycle(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
   void smooth(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const;
+  void smooth_units(const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const;
   void coarse_solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
+  void invert_groups();
+
+  // Level-0 groups (setup_structure with groups): their nodes, increasing; per group the
+  // level-0 block index of every (p, q) member pair, row-major (−1 where not coupled); the
+  // inverse of the group's free diagonal block (zero rows and columns on fixed nodes); and
+  // the colours of the smoothing units, a unit being a node (≥ 0) or a group g (−1 − g).
+  std::vector<std::vector<int>> group_nodes_;
+  std::vector<std::vector<int>> group_blocks_;
+  std::vector<Eigen::MatrixXd> group_inv_;
+  std::vector<std::vector<int>> unit_colors_;
 
   AmgOptions options_;
   std::vector<Level> levels_;

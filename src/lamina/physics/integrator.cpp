@@ -9,6 +9,34 @@
 
 namespace lamina {
 
+namespace {
+
+// The nodes the springs join into chains (one vertex's nodes through the layers), each
+// chain of 2 to Amg::kMaxGroup nodes once, by union–find, ordered by their smallest node.
+std::vector<std::vector<int>> spring_groups(const SheetModel& model) {
+  const int N = model.num_nodes();
+  std::vector<int> parent(static_cast<std::size_t>(N));
+  for (int i = 0; i < N; ++i) parent[static_cast<std::size_t>(i)] = i;
+  auto root = [&](int i) {
+    while (parent[static_cast<std::size_t>(i)] != i)
+      i = parent[static_cast<std::size_t>(i)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    return i;
+  };
+  for (const Spring& s : model.springs) {
+    const int a = root(s.a), b = root(s.b);
+    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  }
+  std::vector<std::vector<int>> by_root(static_cast<std::size_t>(N));
+  for (int i = 0; i < N; ++i) by_root[static_cast<std::size_t>(root(i))].push_back(i);
+  std::vector<std::vector<int>> groups;
+  for (auto& g : by_root)
+    if (g.size() >= 2 && static_cast<int>(g.size()) <= Amg::kMaxGroup) groups.push_back(std::move(g));
+  return groups;
+}
+
+}  // namespace
+
 Integrator::Integrator(const SheetModel& model, const AmgOptions& amg) : amg_(amg) {
   const int N = model.num_nodes();
   // Pattern: node pairs of every triangle, hinge and spring.
@@ -58,7 +86,7 @@ Integrator::Integrator(const SheetModel& model, const AmgOptions& amg) : amg_(am
       edges.emplace_back(e.nodes[static_cast<std::size_t>(i)],
                          e.nodes[static_cast<std::size_t>((i + 1) % 3)]);
   for (const auto& s : model.springs) edges.emplace_back(s.a, s.b);
-  amg_.setup_structure(A_, edges);
+  amg_.setup_structure(A_, edges, spring_groups(model));
 
   // The bending matrix is constant: assemble it once, hinge by hinge, in order.
   for (const auto& h : model.hinges)
