@@ -1,11 +1,16 @@
 #include <gtest/gtest.h>
 
+#include <sstream>
+
+#include "lamina/core/atomic_file.hpp"
 #include "lamina/core/error.hpp"
+#include "lamina/io/ply.hpp"
 #include "lamina/render/camera.hpp"
 #include "lamina/render/frame_scene.hpp"
 #include "lamina/render/render_run.hpp"
 #include "lamina/render/run_data.hpp"
 #include "render/fixture.hpp"
+#include "support/test_support.hpp"
 
 namespace lamina::render {
 namespace {
@@ -70,6 +75,77 @@ TEST(Camera, DefaultCameraFramesEveryVertexOfEveryFrame) {
       }
   }
   EXPECT_EQ(checked, 3 * 2 * 49);
+}
+
+// A 0.3 m square sheet on z = 0 (a 6×6 grid) in frames 0–2, and in frames 1 and 2 a scrap of
+// two triangles torn off it falling 2 m and 4 m below, and a 4 cm ball that starts just above
+// the sheet and flies 3 m away. Neither may shrink the sheet in the default camera.
+std::filesystem::path write_scrap_run(const std::string& name) {
+  const auto dir = test::fresh_dir(name);
+  std::filesystem::create_directories(dir / "frames");
+  write_file_atomic(dir / "scene.resolved.json", R"({
+  "version": 1, "name": "scrap", "time": {"fps": 24, "substeps": 10, "frames": 2},
+  "materials": {"paper": {}},
+  "sheet": {"size": [0.3, 0.3], "layers": [{"material": "paper"}]},
+  "obstacles": [{"type": "sphere", "center": [0.15, 0.15, 0.05], "radius": 0.04}],
+  "output": {"every": 1, "formats": ["ply"]}
+})");
+  const MaterialMesh m = test::fixture_material(false);
+  std::ostringstream stats;
+  for (int f = 0; f <= 2; ++f) {
+    LayerFrame fr;
+    const Eigen::Index n = m.X.rows(), extra = f > 0 ? 4 : 0;
+    fr.x.resize(n + extra, 3);
+    fr.uv.resize(n + extra, 2);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      fr.x.row(i) = Vec3(m.X(i, 0), m.X(i, 1), 0.0).transpose();
+      fr.uv.row(i) = m.X.row(i);
+    }
+    fr.faces = m.F;
+    if (extra) {
+      const double z = -2.0 * f;
+      fr.x.bottomRows(4) << 0.1, 0.1, z, 0.12, 0.1, z, 0.12, 0.12, z, 0.1, 0.12, z;
+      fr.uv.bottomRows(4).setZero();
+      fr.faces.conservativeResize(m.F.rows() + 2, 3);
+      fr.faces.bottomRows(2) << n, n + 1, n + 2, n, n + 2, n + 3;
+    }
+    fr.v = Points3::Zero(fr.x.rows(), 3);
+    fr.stress = Points3::Zero(fr.faces.rows(), 3);
+    write_file_atomic(dir / "frames" / ("layer0_0000" + std::to_string(f) + ".ply"),
+                      encode_layer_ply(fr, {"scrap"}));
+    if (f > 0)
+      stats << R"({"frame": )" << f << R"(, "obstacles": [{"position": [0.15, )" << 1.5 * f
+            << R"(, 0.05]}]})" << "\n";
+  }
+  write_file_atomic(dir / "stats.jsonl", stats.str());
+  return dir;
+}
+
+TEST(Camera, DefaultCameraFramesTheSheetNotAFallingScrapOrABallThatLeft) {
+  const RunData run = load_run(write_scrap_run("camera_scrap"));
+  ASSERT_EQ(run.frames.size(), 3u);
+  RenderOptions opt;
+  opt.width = 320;
+  opt.height = 180;
+  const Camera cam = frame_camera(run, opt, run_bounds(run));
+  const View view(cam, opt.width, opt.height);
+  double ymin = opt.height, ymax = 0;
+  for (const Vec3& corner : {Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.3, 0.3, 0), Vec3(0, 0.3, 0)}) {
+    const Eigen::Vector3d p = view.project(corner);
+    ymin = std::min(ymin, p.y()), ymax = std::max(ymax, p.y());
+  }
+  // The sheet spans at least a third of the picture's height (with the scrap and the ball's
+  // path in the box it was a few per cent).
+  EXPECT_GT((ymax - ymin) / opt.height, 1.0 / 3.0) << ymin << " " << ymax;
+  // The ball at frame 0, on the sheet, is still in the box.
+  const FrameData f0 = load_frame(run, 0);
+  EXPECT_TRUE(frame_bounds(run, f0).contains(Vec3(0.15, 0.15, 0.09)));
+  // A scrap is left out of its layer's box only below 5 % of the faces.
+  const FrameData f2 = load_frame(run, 2);
+  const LayerFrame& scrapped = f2.layers[0];
+  EXPECT_GT(sheet_bounds(scrapped, 0.0).min().z(), -4.0 - 1e-9);
+  EXPECT_LT(sheet_bounds(scrapped, 0.0).min().z(), -3.9);
+  EXPECT_EQ(sheet_bounds(scrapped, 0.05).min().z(), 0.0);
 }
 
 TEST(Camera, SceneCameraAndCommandLineCameraOverrideTheFraming) {

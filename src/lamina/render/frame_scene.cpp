@@ -44,17 +44,66 @@ std::vector<std::pair<Vec3, Vec3>> cut_segments(const LayerFrame& layer, const M
   return out;
 }
 
+Eigen::AlignedBox3d sheet_bounds(const LayerFrame& layer, double min_share) {
+  // Pieces: nodes joined by faces, by union–find.
+  const Eigen::Index n = layer.x.rows();
+  std::vector<int> parent(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) parent[static_cast<std::size_t>(i)] = static_cast<int>(i);
+  auto root = [&](int i) {
+    while (parent[static_cast<std::size_t>(i)] != i)
+      i = parent[static_cast<std::size_t>(i)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    return i;
+  };
+  auto valid = [&](int i) { return i >= 0 && i < n; };
+  for (Eigen::Index f = 0; f < layer.faces.rows(); ++f)
+    for (int k = 1; k < 3; ++k) {
+      const int a = layer.faces(f, 0), b = layer.faces(f, k);
+      if (!valid(a) || !valid(b)) continue;
+      const int ra = root(a), rb = root(b);
+      if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+    }
+  std::vector<int> faces_of(static_cast<std::size_t>(n), 0);
+  int counted = 0;
+  for (Eigen::Index f = 0; f < layer.faces.rows(); ++f)
+    if (valid(layer.faces(f, 0))) {
+      ++faces_of[static_cast<std::size_t>(root(layer.faces(f, 0)))];
+      ++counted;
+    }
+  int largest = 0;
+  for (int c : faces_of) largest = std::max(largest, c);
+  // Pieces of at least min_share of the faces count; the largest always does.
+  const double keep = std::min(static_cast<double>(largest), min_share * counted);
+  Eigen::AlignedBox3d box;
+  for (Eigen::Index f = 0; f < layer.faces.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = layer.faces(f, k);
+      if (!valid(a) || faces_of[static_cast<std::size_t>(root(a))] < keep) continue;
+      if (layer.x.row(a).allFinite()) box.extend(layer.x.row(a).transpose());
+    }
+  return box;
+}
+
 Eigen::AlignedBox3d frame_bounds(const RunData& run, const FrameData& frame) {
+  constexpr double kPieceShare = 0.05;  // smaller fragments do not move the camera
   Eigen::AlignedBox3d sheet;
-  for (const LayerFrame& l : frame.layers)
-    for (Eigen::Index i = 0; i < l.x.rows(); ++i)
-      if (l.x.row(i).allFinite()) sheet.extend(l.x.row(i).transpose());
+  for (const LayerFrame& l : frame.layers) {
+    const Eigen::AlignedBox3d b = sheet_bounds(l, kPieceShare);
+    if (!b.isEmpty()) sheet.extend(b);
+  }
   Eigen::AlignedBox3d box = sheet;
-  const double limit = sheet.isEmpty() ? 0.0 : 2.0 * sheet.diagonal().norm();
+  const double size = sheet.isEmpty() ? 0.0 : sheet.diagonal().norm();
+  // Obstacles count where they are near the sheet: a quarter of its size around it.
+  Eigen::AlignedBox3d near = sheet;
+  if (!sheet.isEmpty()) {
+    near.min().array() -= 0.25 * size;
+    near.max().array() += 0.25 * size;
+  }
   for (std::size_t i = 0; i < run.obstacles.size() && i < frame.poses.size(); ++i) {
     const Eigen::AlignedBox3d ob = obstacle_bounds(run.obstacles[i], frame.poses[i]);
     if (ob.isEmpty()) continue;
-    if (sheet.isEmpty() || ob.diagonal().norm() <= limit) box.extend(ob);
+    if (sheet.isEmpty() || (ob.diagonal().norm() <= 2.0 * size && ob.intersects(near)))
+      box.extend(ob);
   }
   return box;
 }

@@ -29,8 +29,14 @@ FrameData load_frame(const RunData& run, int frame);
 std::vector<std::pair<Vec3, Vec3>> cut_segments(const LayerFrame& layer, const MaterialMesh& mesh,
                                                 int layer_index);
 
-/// Bounding box of the sheet's vertices and of the sphere, box and mesh obstacles no larger
-/// than twice the sheet (a floor-sized box would otherwise shrink the sheet to a speck).
+/// Bounding box of the vertices of a layer's pieces (nodes joined by faces) that hold at
+/// least `min_share` of its faces; the largest piece always counts. Empty without faces.
+Eigen::AlignedBox3d sheet_bounds(const LayerFrame& layer, double min_share);
+
+/// What the camera frames at one frame: the sheet, without fragments of less than 5 % of a
+/// layer's faces (they fall away and would shrink the sheet to a speck), and the sphere, box
+/// and mesh obstacles no larger than twice the sheet that come within a quarter of its size
+/// of it (a floor-sized box, or a ball flying off after it passed, would do the same).
 Eigen::AlignedBox3d frame_bounds(const RunData& run, const FrameData& frame);
 
 /// The union of frame_bounds over every frame of the run (frames are read in parallel,
