@@ -404,6 +404,22 @@ void Simulation::fracture(FrameStats& stats) {
   // slower; that is left to RE_MESH and its sizing field.)
   rebuild_solvers();
   limiter_->apply(model_, state_.x, state_.v, pinned_, limit_options(scene_), scene_.time.dt());
+  // Relaxation and the limiter move nodes without seeing the bodies, and a vertex inserted on
+  // a cut is interpolated on a face that may have wrapped one: every body pushes the sheet out
+  // once more where it stands (a dynamic one takes the reaction), so no frame is written with
+  // nodes inside.
+  std::vector<char> touched(static_cast<std::size_t>(model_.num_nodes()), 0);
+  FrameStats scratch;
+  const Points3 x_now = state_.x;
+  const double dt = scene_.time.dt();
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    Vec3 vel = obstacles_[k].velocity;
+    if (!scene_.obstacles[k].dynamic) {
+      const Vec3 c = obstacle_reference_[k];
+      vel = (obstacle_pose(k, time_).apply(c) - obstacle_pose(k, time_ - dt).apply(c)) / dt;
+    }
+    collide(k, obstacles_[k].pose, vel, dt, x_now, touched, scratch);
+  }
   check_finite("fracture");
 }
 
