@@ -244,7 +244,8 @@ SheetProblem two_layer_problem() {
   scene.sheet.layers.push_back(scene.sheet.layers.front());
   SheetProblem one = sheet_problem(0.3, 30);
   SheetProblem p;
-  p.model = build_sheet_model(scene, mesh, std::vector<LayerTopology>(2, test::uncut_topology(mesh)));
+  p.model =
+      build_sheet_model(scene, mesh, std::vector<LayerTopology>(2, test::uncut_topology(mesh)));
   const int N = p.model.num_nodes();
   p.state.x.resize(N, 3);
   p.state.v = Points3::Zero(N, 3);
@@ -307,8 +308,7 @@ TEST(Amg, TheVCycleWithGroupsStaysSymmetricAndKeepsFixedNodesAtZero) {
     }
   }
   // Diagonally dominant: SPD.
-  for (int i = 0; i < A.block_rows(); ++i)
-    A.block(A.diagonal(i)) += 60.0 * Mat3::Identity();
+  for (int i = 0; i < A.block_rows(); ++i) A.block(A.diagonal(i)) += 60.0 * Mat3::Identity();
   Amg amg;
   amg.setup_structure(A, edges, groups);
   amg.setup_numeric(A, p.pinned, p.state.x);

@@ -127,7 +127,8 @@ TEST(Spring, TheAdhesiveHoldsTheUpperNodeAlongTheNormalAgainstShearToo) {
   EXPECT_NEAR(f.dot(across), -k * shear, 1e-9 * k * L);
   // Gradient and stiffness by finite differences, the stiffness exact (k I, n held fixed).
   const int before = test::fd_checks_run();
-  for (const Vec3& xa : {tilted, Vec3(xb + 1.3 * L * n), Vec3(xb - 0.7 * L * n + 0.2 * L * across)}) {
+  for (const Vec3& xa :
+       {tilted, Vec3(xb + 1.3 * L * n), Vec3(xb - 0.7 * L * n + 0.2 * L * across)}) {
     auto energy = [&](const Eigen::VectorXd& q) { return adhesive_energy(q, xb, n, L, k); };
     const Vec3 fa = adhesive_force(xa, xb, n, L, k);
     EXPECT_LT(test::fd_gradient_error(energy, xa, -fa, 1e-9) / std::max(1e-9, fa.norm()), 1e-5);

@@ -115,7 +115,8 @@ std::filesystem::path write_scrap_run(const std::string& name) {
                       encode_layer_ply(fr, {"scrap"}));
     if (f > 0)
       stats << R"({"frame": )" << f << R"(, "obstacles": [{"position": [0.15, )" << 1.5 * f
-            << R"(, 0.05]}]})" << "\n";
+            << R"(, 0.05]}]})"
+            << "\n";
   }
   write_file_atomic(dir / "stats.jsonl", stats.str());
   return dir;

@@ -29,10 +29,11 @@ TEST(Examples, TheBallTearsThroughThePaperAndSlowsDoingIt) {
     for (Eigen::Index i = 0; i < x.rows(); ++i)
       deepest = std::max(deepest, r - (Vec3(x.row(i)) - c).norm());
   }
-  std::printf("ball: slowest %.2f m/s of %.2f, at z = %.3f m; cuts %d, %d pieces, %d triangles; "
-              "deepest node %.4f m inside\n",
-              slowest, v0, last.obstacles[0].position.z(), last.cuts[0], last.fragments[0],
-              last.triangles, deepest);
+  std::printf(
+      "ball: slowest %.2f m/s of %.2f, at z = %.3f m; cuts %d, %d pieces, %d triangles; "
+      "deepest node %.4f m inside\n",
+      slowest, v0, last.obstacles[0].position.z(), last.cuts[0], last.fragments[0], last.triangles,
+      deepest);
   EXPECT_LT(deepest, 0.002);
   // The sheet tore, and the ball went through: its top is below the sheet's plane (z = 0).
   EXPECT_GT(last.cuts[0], 50);

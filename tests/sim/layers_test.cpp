@@ -118,8 +118,8 @@ TEST(Layers, TwoLayersOfDifferentToughnessTearOutOfPlaneAlongDifferentEdges) {
     only1 += e.layer_mask == 2u;
     tear.push_back(0.5 * (m.X.row(e.va) + m.X.row(e.vb)).transpose());
   }
-  std::printf("cuts %d / %d, layer 0 only %d, layer 1 only %d, springs %d -> %d\n",
-              last.cuts[0], last.cuts[1], only0, only1, springs, last.springs_alive);
+  std::printf("cuts %d / %d, layer 0 only %d, layer 1 only %d, springs %d -> %d\n", last.cuts[0],
+              last.cuts[1], only0, only1, springs, last.springs_alive);
   EXPECT_GE(only0, 5);
   EXPECT_GE(only1, 5);
   // Springs broke, along the tear: nine in ten within 2.5 cm of a crack (measured 158 of 160;

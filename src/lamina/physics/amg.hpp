@@ -23,8 +23,8 @@
 /// Every loop writes whole rows and every sum runs in a fixed order, so the result is the same
 /// bits for any thread count. apply() allocates nothing.
 #include <Eigen/Cholesky>
-#include <Eigen/Dense>
 #include <Eigen/Core>
+#include <Eigen/Dense>
 #include <utility>
 #include <vector>
 

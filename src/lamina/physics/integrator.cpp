@@ -31,7 +31,8 @@ std::vector<std::vector<int>> spring_groups(const SheetModel& model) {
   for (int i = 0; i < N; ++i) by_root[static_cast<std::size_t>(root(i))].push_back(i);
   std::vector<std::vector<int>> groups;
   for (auto& g : by_root)
-    if (g.size() >= 2 && static_cast<int>(g.size()) <= Amg::kMaxGroup) groups.push_back(std::move(g));
+    if (g.size() >= 2 && static_cast<int>(g.size()) <= Amg::kMaxGroup)
+      groups.push_back(std::move(g));
   return groups;
 }
 

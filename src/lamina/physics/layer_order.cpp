@@ -43,7 +43,8 @@ int order_layers(const SheetModel& model, const std::vector<char>& pinned, Point
   const Points3 normals = node_normals(model, x);
   int swapped = 0;
   for (const Spring& s : model.springs) {
-    const bool pa = pinned[static_cast<std::size_t>(s.a)], pb = pinned[static_cast<std::size_t>(s.b)];
+    const bool pa = pinned[static_cast<std::size_t>(s.a)],
+               pb = pinned[static_cast<std::size_t>(s.b)];
     if (!s.alive || (pa && pb) || !out_of_order(s, x, normals)) continue;
     if (pa || pb) {
       // The pinned node cannot move: the free one is mirrored to the right side of it.

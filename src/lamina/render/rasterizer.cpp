@@ -16,24 +16,23 @@ Rasterizer::Rasterizer(int width, int height, int supersample, const Color& back
 
 void Rasterizer::fill_triangle(const ScreenPoint& a, const ScreenPoint& b, const ScreenPoint& c,
                                const Color& color, Depth depth, double bias) {
-  fill(a, b, c, [&](double, double, double) { return color; }, depth, bias);
+  const auto flat = [&](double, double, double) { return color; };
+  fill(a, b, c, flat, depth, bias);
 }
 
 void Rasterizer::fill_triangle(const ScreenPoint& a, const ScreenPoint& b, const ScreenPoint& c,
                                const Shader& shade, Depth depth, double bias) {
   // Screen-space weights λ become perspective-correct ones λ_i w_i / Σ λ_j w_j.
   const bool perspective = a.z() > 0 && b.z() > 0 && c.z() > 0;
-  fill(
-      a, b, c,
-      [&](double l0, double l1, double l2) {
-        if (perspective) {
-          l0 *= a.z(), l1 *= b.z(), l2 *= c.z();
-          const double sum = l0 + l1 + l2;
-          l0 /= sum, l1 /= sum, l2 /= sum;
-        }
-        return shade(l0, l1, l2);
-      },
-      depth, bias);
+  const auto shaded = [&](double l0, double l1, double l2) {
+    if (perspective) {
+      l0 *= a.z(), l1 *= b.z(), l2 *= c.z();
+      const double sum = l0 + l1 + l2;
+      l0 /= sum, l1 /= sum, l2 /= sum;
+    }
+    return shade(l0, l1, l2);
+  };
+  fill(a, b, c, shaded, depth, bias);
 }
 
 template <class ColorAt>

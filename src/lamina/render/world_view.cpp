@@ -93,13 +93,13 @@ Image draw_world(const WorldScene& scene, const Camera& camera, int width, int h
     for (int k = 1; k + 1 < n; ++k) {
       const Corner &c0 = c[0], &c1 = c[static_cast<std::size_t>(k)],
                    &c2 = c[static_cast<std::size_t>(k + 1)];
-      r.fill_triangle(
-          view.project_camera(c0.p), view.project_camera(c1.p), view.project_camera(c2.p),
-          Rasterizer::Shader([&](double a, double b, double g) {
-            const Vec3 w = a * c0.w + b * c1.w + g * c2.w;
-            return (*shade)(w.x(), w.y(), w.z());
-          }),
-          Depth::Test);
+      r.fill_triangle(view.project_camera(c0.p), view.project_camera(c1.p),
+                      view.project_camera(c2.p),
+                      Rasterizer::Shader([&](double a, double b, double g) {
+                        const Vec3 w = a * c0.w + b * c1.w + g * c2.w;
+                        return (*shade)(w.x(), w.y(), w.z());
+                      }),
+                      Depth::Test);
     }
   };
   const double scale = height / 540.0;

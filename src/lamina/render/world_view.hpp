@@ -25,7 +25,7 @@ struct Surface {
   std::shared_ptr<const TextureImage> texture;
   Points2 uv;
   float back_tint = 0.55f;
-  bool wireframe = false;          ///< draw its edges over it (when the style allows)
+  bool wireframe = false;  ///< draw its edges over it (when the style allows)
 };
 
 /// Line segments of one colour and width (cut edges, outlines).

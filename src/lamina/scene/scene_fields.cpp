@@ -301,7 +301,8 @@ SpecPtr<Sheet> sheet_spec() {
       field("layers", &Sheet::layers, list(object<Layer>(layer_spec()), 1), "",
             "layer 0 on top, at most 32")
           .default_note("one layer of the only material, when exactly one is defined"),
-      field("layer_gap", &Sheet::layer_gap, number(above(0)), "m", "Δ, the gap the springs hold between layers, along the normal"),
+      field("layer_gap", &Sheet::layer_gap, number(above(0)), "m",
+            "Δ, the gap the springs hold between layers, along the normal"),
       field("spring_stiffness", &Sheet::spring_stiffness, number(above(0)), "N/m",
             "k, inter-layer adhesive springs (against separation and shear alike)"),
       field("spring_break", &Sheet::spring_break, number(above(1)), "",
