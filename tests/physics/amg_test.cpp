@@ -82,6 +82,24 @@ BlockMatrix system_matrix(const SheetProblem& p, double c) {
   return A;
 }
 
+// Applies the V-cycle to two random vectors (zero on fixed rows) and checks that it is
+// symmetric and positive; returns V(u) for further checks.
+Eigen::VectorXd expect_symmetric_positive(const Amg& amg, const std::vector<char>& fixed,
+                                          Rng& rng) {
+  const Eigen::Index n = 3 * static_cast<Eigen::Index>(fixed.size());
+  Eigen::VectorXd u(n), v(n), Pu(n), Pv(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const bool f = fixed[static_cast<std::size_t>(k / 3)] != 0;
+    u[k] = f ? 0.0 : rng.uniform(-1, 1);
+    v[k] = f ? 0.0 : rng.uniform(-1, 1);
+  }
+  amg.apply(u, Pu);
+  amg.apply(v, Pv);
+  EXPECT_NEAR(u.dot(Pv), v.dot(Pu), 1e-10 * std::abs(u.dot(Pv)));
+  EXPECT_GT(u.dot(Pu), 0.0);
+  return Pu;
+}
+
 TEST(Amg, HierarchyCoarsensToTheCoarseSize) {
   SheetProblem p = sheet_problem(0.6, 60);
   const BlockMatrix A = system_matrix(p, 2.6e-4);
@@ -110,18 +128,8 @@ TEST(Amg, VCycleIsSymmetricPositiveDefinite) {
     Amg amg(o);
     amg.setup_structure(A);
     amg.setup_numeric(A, p.pinned, p.state.x);
-    const Eigen::Index n = 3 * A.block_rows();
     Rng rng(3);
-    Eigen::VectorXd u(n), v(n), Pu(n), Pv(n);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const bool fixed = p.pinned[static_cast<std::size_t>(k / 3)] != 0;
-      u[k] = fixed ? 0.0 : rng.uniform(-1, 1);
-      v[k] = fixed ? 0.0 : rng.uniform(-1, 1);
-    }
-    amg.apply(u, Pu);
-    amg.apply(v, Pv);
-    EXPECT_NEAR(u.dot(Pv), v.dot(Pu), 1e-10 * std::abs(u.dot(Pv)));
-    EXPECT_GT(u.dot(Pu), 0.0);
+    const Eigen::VectorXd Pu = expect_symmetric_positive(amg, p.pinned, rng);
     for (std::size_t i = 0; i < p.pinned.size(); ++i) {
       if (p.pinned[i]) {
         EXPECT_EQ(Pu.segment<3>(3 * static_cast<Eigen::Index>(i)), Vec3::Zero());
@@ -312,17 +320,7 @@ TEST(Amg, TheVCycleWithGroupsStaysSymmetricAndKeepsFixedNodesAtZero) {
   Amg amg;
   amg.setup_structure(A, edges, groups);
   amg.setup_numeric(A, p.pinned, p.state.x);
-  const Eigen::Index n = 3 * A.block_rows();
-  Eigen::VectorXd u(n), v(n), Pu(n), Pv(n);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const bool fixed = p.pinned[static_cast<std::size_t>(k / 3)] != 0;
-    u[k] = fixed ? 0.0 : rng.uniform(-1, 1);
-    v[k] = fixed ? 0.0 : rng.uniform(-1, 1);
-  }
-  amg.apply(u, Pu);
-  amg.apply(v, Pv);
-  EXPECT_NEAR(u.dot(Pv), v.dot(Pu), 1e-10 * std::abs(u.dot(Pv)));
-  EXPECT_GT(u.dot(Pu), 0.0);
+  const Eigen::VectorXd Pu = expect_symmetric_positive(amg, p.pinned, rng);
   EXPECT_EQ(Pu.segment<3>(0), Vec3::Zero());
   EXPECT_EQ(Pu.segment<3>(90), Vec3::Zero());
   // A node in two groups is refused.

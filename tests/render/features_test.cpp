@@ -79,23 +79,8 @@ Image render_flat(const std::string& name) {
   return read_png(dir / "render" / "frame_00000.png");
 }
 
-/// The pixel's colour in linear RGB.
-Color linear_at(const Image& img, const Eigen::Vector3d& p) {
-  const int x = static_cast<int>(std::floor(p.x())), y = static_cast<int>(std::floor(p.y()));
-  EXPECT_TRUE(x >= 0 && x < img.width && y >= 0 && y < img.height) << p.transpose();
-  const std::uint8_t* px =
-      img.at(std::clamp(x, 0, img.width - 1), std::clamp(y, 0, img.height - 1));
-  return Color(srgb_to_linear(px[0] / 255.0f), srgb_to_linear(px[1] / 255.0f),
-               srgb_to_linear(px[2] / 255.0f));
-}
-
-/// How far the pixel's hue is from `base`: flat shading scales linear RGB by one light
-/// factor, so a face of colour `base` has base / max(base) once divided by its largest
-/// channel. Returns the largest channel difference of the two normalised colours.
-double hue_distance(const Color& pixel, const Color& base) {
-  if (pixel.maxCoeff() <= 0) return 1.0;
-  return (pixel / pixel.maxCoeff() - base / base.maxCoeff()).cwiseAbs().maxCoeff();
-}
+using test::hue_distance;
+using test::linear_at;
 
 TEST(RenderFeatures, EachLayerShowsItsOwnColourWhereTheCameraPutsIt) {
   const Image img = render_flat("features_layers");

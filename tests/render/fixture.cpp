@@ -1,5 +1,8 @@
 #include "render/fixture.hpp"
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -150,8 +153,7 @@ std::string compare_with_golden(const Image& image, const std::string& name) {
   if (update && std::string(update) == "1") {
     // A golden that approves itself proves nothing: the candidate goes beside the golden,
     // and the test fails until a person has looked at it and replaced the golden by hand.
-    const std::filesystem::path candidate =
-        golden.parent_path() / (name + ".new.png");
+    const std::filesystem::path candidate = golden.parent_path() / (name + ".new.png");
     write_png(candidate, image);
     return name + ": LAMINA_UPDATE_GOLDEN=1 wrote the candidate " + candidate.string() +
            "; compare it with " + golden.string() +
@@ -196,6 +198,21 @@ int pixels_near(const Image& img, const Eigen::Vector3f& c, int tol) {
     n += std::abs(img.rgb[i] - r) <= tol && std::abs(img.rgb[i + 1] - g) <= tol &&
          std::abs(img.rgb[i + 2] - b) <= tol;
   return n;
+}
+
+Eigen::Vector3f linear_at(const Image& img, const Eigen::Vector3d& p) {
+  const int x = static_cast<int>(std::floor(p.x())), y = static_cast<int>(std::floor(p.y()));
+  EXPECT_TRUE(x >= 0 && x < img.width && y >= 0 && y < img.height) << p.transpose();
+  const std::uint8_t* px =
+      img.at(std::clamp(x, 0, img.width - 1), std::clamp(y, 0, img.height - 1));
+  return Eigen::Vector3f(render::srgb_to_linear(px[0] / 255.0f),
+                         render::srgb_to_linear(px[1] / 255.0f),
+                         render::srgb_to_linear(px[2] / 255.0f));
+}
+
+double hue_distance(const Eigen::Vector3f& pixel, const Eigen::Vector3f& base) {
+  if (pixel.maxCoeff() <= 0) return 1.0;
+  return (pixel / pixel.maxCoeff() - base / base.maxCoeff()).cwiseAbs().maxCoeff();
 }
 
 }  // namespace lamina::test

@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <string>
 
+#include "lamina/io/image.hpp"
 #include "lamina/io/ply.hpp"
 #include "lamina/mesh/material_mesh.hpp"
-#include "lamina/io/image.hpp"
 
 namespace lamina::test {
 
@@ -38,5 +38,14 @@ std::string compare_with_golden(const Image& image, const std::string& name);
 
 /// Pixels of `img` whose colour is within `tol` levels of sRGB(c) in every channel.
 int pixels_near(const Image& img, const Eigen::Vector3f& c, int tol);
+
+/// The colour of the pixel holding screen point p (x, y in pixels), in linear RGB; a point
+/// outside the image fails the test and reads the nearest edge pixel.
+Eigen::Vector3f linear_at(const Image& img, const Eigen::Vector3d& p);
+
+/// How far the pixel's hue is from `base`: flat shading scales linear RGB by one light
+/// factor, so a face of colour `base` has base / max(base) once divided by its largest
+/// channel. Returns the largest channel difference of the two normalised colours.
+double hue_distance(const Eigen::Vector3f& pixel, const Eigen::Vector3f& base);
 
 }  // namespace lamina::test

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
 #include "lamina/core/error.hpp"
-#include "lamina/render/color.hpp"
 #include "lamina/io/image.hpp"
+#include "lamina/render/color.hpp"
 #include "lamina/render/rasterizer.hpp"
 #include "support/test_support.hpp"
 

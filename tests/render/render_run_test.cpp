@@ -204,7 +204,6 @@ TEST(RenderRun, Mp4WithoutFfmpegWarnsAndKeepsThePngs) {
   EXPECT_TRUE(fs::exists(dir / "render" / "frame_00002.png"));
 }
 
-
 // LAMINA_UPDATE_GOLDEN=1 must not approve itself: the image goes beside the golden as
 // NAME.new.png, the golden is left as it was, and the comparison fails.
 TEST(Goldens, UpdateWritesACandidateBesideTheGoldenAndFails) {

@@ -109,21 +109,10 @@ Camera above() {
 /// Linear colour of the pixel where material point uv (on z = 0) lands.
 Color colour_at(const Image& img, const Vec2& uv) {
   const View view(above(), kWidth, kHeight);
-  const Eigen::Vector3d p = view.project(Vec3(uv.x(), uv.y(), 0.0));
-  const int x = static_cast<int>(std::floor(p.x())), y = static_cast<int>(std::floor(p.y()));
-  EXPECT_TRUE(x >= 0 && x < img.width && y >= 0 && y < img.height) << p.transpose();
-  const std::uint8_t* px =
-      img.at(std::clamp(x, 0, img.width - 1), std::clamp(y, 0, img.height - 1));
-  return Color(srgb_to_linear(px[0] / 255.0f), srgb_to_linear(px[1] / 255.0f),
-               srgb_to_linear(px[2] / 255.0f));
+  return test::linear_at(img, view.project(Vec3(uv.x(), uv.y(), 0.0)));
 }
 
-/// Shading scales a colour by one light factor: compare colours divided by their largest
-/// channel.
-double hue_distance(const Color& pixel, const Color& base) {
-  if (pixel.maxCoeff() <= 0) return 1.0;
-  return (pixel / pixel.maxCoeff() - base / base.maxCoeff()).cwiseAbs().maxCoeff();
-}
+using test::hue_distance;
 
 Image render(const fs::path& dir) {
   RenderOptions opt;
