@@ -420,6 +420,26 @@ TEST(ExportRun, ALayerTextureIsCopiedIntoTheRunAndMappedByItsOwnSize) {
   }
 }
 
+TEST(ExportRun, ResumeWritesALostTextureCopyAgain) {
+  const auto dir = test::fresh_dir("export_texture_resume");
+  Image img(2, 2);
+  for (std::size_t k = 0; k < img.rgb.size(); ++k) img.rgb[k] = static_cast<std::uint8_t>(20 * k);
+  write_png(dir / "tex.png", img);
+  write_file_atomic(dir / "scene.json", textured_scene(dir / "tex.png"));
+  const auto out = dir / "out";
+  const auto run =
+      test::run_command(test::lamina_binary() + " run " + (dir / "scene.json").string() +
+                        " --progress none --checkpoint-every 1 -o " + out.string());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::filesystem::remove(out / "textures/layer1.png");
+  const auto resumed = test::run_command(test::lamina_binary() + " resume " + out.string() +
+                                         " --frames 2 --progress none");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  ASSERT_TRUE(std::filesystem::exists(out / "textures/layer1.png"));
+  EXPECT_EQ(read_png(out / "textures/layer1.png").rgb, img.rgb);
+  EXPECT_TRUE(std::filesystem::exists(out / "frames/layer1_00002.ply"));
+}
+
 TEST(ExportRun, ALayerTextureThatIsNotAPngIsAnInvalidSceneAndTouchesNothing) {
   const auto dir = test::fresh_dir("export_bad_texture");
   write_file_atomic(dir / "tex.png", "not a png");
