@@ -438,8 +438,8 @@ TEST(ResolveContacts, SpinningBodyDragsTheNodeAtItsSurfaceVelocity) {
   spec.size = Vec3(1, 1, 0.2);
   const ObstacleShape table(spec);
   const double dt = 0.01, omega = 2.0;
-  const RigidPose start, end = pose(rotation(Vec3::UnitZ(), omega * dt * 180.0 / M_PI),
-                                    Vec3::Zero());
+  const RigidPose start,
+      end = pose(rotation(Vec3::UnitZ(), omega * dt * 180.0 / M_PI), Vec3::Zero());
   for (const double mu : {10.0, 0.3}) {
     Nodes node(1);
     node.x_start.row(0) = Eigen::RowVector3d(0.3, 0.2, 0.1 + 0.5e-3);

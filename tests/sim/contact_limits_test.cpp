@@ -14,7 +14,8 @@ namespace lamina {
 namespace {
 
 /// A 1 m × 1 m Table 1 paper sheet with 6 cm edges held along x = 0 and x = 1, in the plane
-/// z = 0, and one dynamic 8 kg obstacle (`body`: its shape fields) coming down at `speed`. One substep per frame (dt = 1/300 s) so every substep is checked.
+/// z = 0, and one dynamic 8 kg obstacle (`body`: its shape fields) coming down at `speed`. One
+/// substep per frame (dt = 1/300 s) so every substep is checked.
 std::string hammock(const std::string& body, double speed, int frames,
                     const std::string& material = "{}") {
   return R"({
@@ -154,9 +155,9 @@ TEST(HeavyBodyMomentum, WhatTheBallLosesOnImpactTheSheetAndHandlesTake) {
   // 0.05 m of free fall to the sheet at 5 m/s: contact from frame 4, the ball stopped by
   // frame 19 (measured). The window runs to frame 20.
   const int frames = 20;
-  Simulation sim(test::scene_from(
-      hammock(R"("type": "sphere", "center": [0.5, 0.5, 0.25], "radius": 0.2)", speed, frames,
-              R"({ "rayleigh_alpha": 0, "air_drag": 1 })")));
+  Simulation sim(
+      test::scene_from(hammock(R"("type": "sphere", "center": [0.5, 0.5, 0.25], "radius": 0.2)",
+                               speed, frames, R"({ "rayleigh_alpha": 0, "air_drag": 1 })")));
   const Scene& scene = sim.scene();
   const double M = scene.obstacles[0].mass;
   const Vec3 p0 = total_momentum(sim);
@@ -185,7 +186,8 @@ std::string over_pull(const std::string& layers, const std::string& outline) {
   return R"({
     "version": 1, "fracture": { "enabled": false }, "gravity": [0, 0, 0], "time": { "fps": 30, "substeps": 10, "frames": 60 },
     "materials": { "paper": {} },
-    "sheet": { )" + outline + R"(, "layers": )" + layers + R"( },
+    "sheet": { )" +
+         outline + R"(, "layers": )" + layers + R"( },
     "mesh": { "max_edge": 0.03, "min_edge": 0.004 },
     "handles": [
       { "region": { "box": [[-0.01, -0.01], [0.02, 0.41]] },
@@ -221,14 +223,13 @@ TEST_P(OverConstrainedPull, RunsToTheEndStretchedPastTheBoundWithoutCollapse) {
 
 INSTANTIATE_TEST_SUITE_P(
     Sheets, OverConstrainedPull,
-    ::testing::Values(
-        Pull{"one_layer", R"([ { "material": "paper" } ])",
-             R"("size": [0.4, 0.4], "notches": [ [[0.2, 0.0], [0.2, 0.08]] ])"},
-        Pull{"two_layers", R"([ { "material": "paper" }, { "material": "paper" } ])",
-             R"("size": [0.4, 0.4], "notches": [ [[0.2, 0.0], [0.2, 0.08]] ])"},
-        // A trouser: a strip cut along most of its length, its legs pulled apart.
-        Pull{"trouser", R"([ { "material": "paper" } ])",
-             R"("size": [0.4, 0.4], "notches": [ [[0.0, 0.2], [0.25, 0.2]] ])"}),
+    ::testing::Values(Pull{"one_layer", R"([ { "material": "paper" } ])",
+                           R"("size": [0.4, 0.4], "notches": [ [[0.2, 0.0], [0.2, 0.08]] ])"},
+                      Pull{"two_layers", R"([ { "material": "paper" }, { "material": "paper" } ])",
+                           R"("size": [0.4, 0.4], "notches": [ [[0.2, 0.0], [0.2, 0.08]] ])"},
+                      // A trouser: a strip cut along most of its length, its legs pulled apart.
+                      Pull{"trouser", R"([ { "material": "paper" } ])",
+                           R"("size": [0.4, 0.4], "notches": [ [[0.0, 0.2], [0.25, 0.2]] ])"}),
     [](const ::testing::TestParamInfo<Pull>& i) { return std::string(i.param.name); });
 
 }  // namespace
