@@ -141,6 +141,8 @@ int main(int argc, char** argv) {
   render->add_flag("--plot", ropt.plot,
                    "plots of stats.jsonl (timings, triangles, energies, handle forces)");
   render->add_flag("--wireframe", ropt.wireframe, "draw mesh edges over the shaded sheet");
+  bool no_ground = false;
+  render->add_flag("--no-ground", no_ground, "leave out the ground and the sheet's shadow on it");
   render->add_option("--threads", ropt.threads, "worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
 
@@ -193,6 +195,7 @@ int main(int argc, char** argv) {
       if (!render_mp4.empty()) ropt.mp4 = render_mp4;
       if (!render_frames.empty()) ropt.frames = lamina::render::parse_frame_range(render_frames);
       if (!render_camera.empty()) ropt.camera = lamina::render::parse_camera(render_camera);
+      ropt.ground = !no_ground;
       // Progress and warnings share stderr (render_run prints each warning once); -q
       // silences both.
       ropt.redraw_progress = ::isatty(2) != 0;

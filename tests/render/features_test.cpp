@@ -88,8 +88,8 @@ TEST(RenderFeatures, EachLayerShowsItsOwnColourWhereTheCameraPutsIt) {
   const Color orange = test::kLayer0Color, blue = test::layer1_color();
   // Cell centres away from the cut line v = 0.15 and from the sphere, on each layer.
   int checked = 0;
-  for (const Vec2 uv : {Vec2(0.075, 0.075), Vec2(0.275, 0.025), Vec2(0.225, 0.125),
-                        Vec2(0.025, 0.275), Vec2(0.275, 0.275)}) {
+  for (const Vec2& uv : {Vec2(0.075, 0.075), Vec2(0.275, 0.025), Vec2(0.225, 0.125),
+                         Vec2(0.025, 0.275), Vec2(0.275, 0.275)}) {
     for (int layer = 0; layer < 2; ++layer) {
       const Vec3 world = Vec3(uv.x(), uv.y(), 0.0) + layer * kShift;
       const Color c = linear_at(img, view.project(world));

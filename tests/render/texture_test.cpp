@@ -128,18 +128,18 @@ TEST(LayerTexture, TheLowerLayersTextureShowsWhereTheUpperLayerIsTornAway) {
   const Image img = render(write_torn_run("texture_torn", true));
   const Color orange = test::kLayer0Color;
   // Inside the hole: the texture's two halves, each where the material coordinates put it.
-  for (const Vec2 uv : {Vec2(0.115, 0.12), Vec2(0.12, 0.18), Vec2(0.13, 0.15)})
+  for (const Vec2& uv : {Vec2(0.115, 0.12), Vec2(0.12, 0.18), Vec2(0.13, 0.15)})
     EXPECT_LT(hue_distance(colour_at(img, uv), kGreen), 0.05) << uv.transpose();
-  for (const Vec2 uv : {Vec2(0.185, 0.12), Vec2(0.18, 0.18), Vec2(0.17, 0.15)})
+  for (const Vec2& uv : {Vec2(0.185, 0.12), Vec2(0.18, 0.18), Vec2(0.17, 0.15)})
     EXPECT_LT(hue_distance(colour_at(img, uv), kMagenta), 0.05) << uv.transpose();
   // Outside it the upper layer covers the texture, on both sides of u = 0.15.
-  for (const Vec2 uv : {Vec2(0.05, 0.05), Vec2(0.25, 0.25), Vec2(0.12, 0.25), Vec2(0.18, 0.05)})
+  for (const Vec2& uv : {Vec2(0.05, 0.05), Vec2(0.25, 0.25), Vec2(0.12, 0.25), Vec2(0.18, 0.05)})
     EXPECT_LT(hue_distance(colour_at(img, uv), orange), 0.05) << uv.transpose();
 }
 
 TEST(LayerTexture, WithoutTheRunsCopyTheLayerShowsItsPlainColour) {
   const Image img = render(write_torn_run("texture_missing", false));
-  for (const Vec2 uv : {Vec2(0.12, 0.15), Vec2(0.18, 0.15)})
+  for (const Vec2& uv : {Vec2(0.12, 0.15), Vec2(0.18, 0.15)})
     EXPECT_LT(hue_distance(colour_at(img, uv), test::layer1_color()), 0.05) << uv.transpose();
 }
 

@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <limits>
 #include <map>
 
 #include "lamina/render/obstacle_mesh.hpp"
@@ -119,9 +120,67 @@ Eigen::AlignedBox3d run_bounds(const RunData& run) {
   return box;
 }
 
-WorldScene frame_scene(const RunData& run, const FrameData& frame,
-                       const Eigen::AlignedBox3d& focus) {
+namespace {
+
+/// The plane obstacle that serves as the ground, or -1: facing up within about 18°, below
+/// the focus's centre, the highest of them.
+int ground_plane(const RunData& run, const Vec3& up, const Vec3& centre) {
+  int best = -1;
+  double best_height = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < run.obstacles.size(); ++i) {
+    const ObstacleShape& o = run.obstacles[i];
+    if (o.type != "plane" || !(o.normal.norm() > 0)) continue;
+    if (std::abs(o.normal.normalized().dot(up)) < 0.95) continue;
+    const double h = o.reference.dot(up);
+    if (h <= centre.dot(up) && h > best_height) {
+      best = static_cast<int>(i);
+      best_height = h;
+    }
+  }
+  return best;
+}
+
+Vec3 up_of(const RunData& run) {
+  return run.gravity.norm() > 0 ? Vec3(-run.gravity.normalized()) : Vec3(0, 0, 1);
+}
+
+}  // namespace
+
+Ground ground_for(const RunData& run, const Eigen::AlignedBox3d& focus) {
+  Ground g;
+  g.up = up_of(run);
+  const Vec3 centre = focus.isEmpty() ? Vec3(Vec3::Zero()) : Vec3(focus.center());
+  const double size = focus.isEmpty() ? 1.0 : std::max(focus.diagonal().norm(), 1e-3);
+  g.half_size = 12.0 * size;
+  g.fade_start = 1.2 * size;
+  g.color = srgb8(206, 204, 198);
+  g.horizon = srgb8(200, 205, 214);
+  const int plane = ground_plane(run, g.up, centre);
+  if (plane >= 0) {
+    g.draw = false;  // the obstacle's own squares are the ground
+    const Vec3 p = run.obstacles[static_cast<std::size_t>(plane)].reference;
+    g.point = centre - (centre - p).dot(g.up) * g.up;
+    return g;
+  }
+  double lowest = centre.dot(g.up);
+  if (!focus.isEmpty())
+    for (int k = 0; k < 8; ++k)
+      lowest =
+          std::min(lowest, focus.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)).dot(g.up));
+  // A little below the lowest point, so a sheet that hangs its whole run casts a visible
+  // shadow and one that lands on nothing still does not sink into the ground.
+  g.point = centre - (centre.dot(g.up) - lowest + 0.03 * size) * g.up;
+  return g;
+}
+
+WorldScene frame_scene(const RunData& run, const FrameData& frame, const Eigen::AlignedBox3d& focus,
+                       bool ground) {
   WorldScene scene;
+  if (ground) scene.ground = ground_for(run, focus);
+  const int plane_ground =
+      ground ? ground_plane(run, up_of(run),
+                            focus.isEmpty() ? Vec3(Vec3::Zero()) : Vec3(focus.center()))
+             : -1;
   for (std::size_t l = 0; l < frame.layers.size(); ++l) {
     Surface s;
     s.x = frame.layers[l].x;
@@ -130,6 +189,8 @@ WorldScene frame_scene(const RunData& run, const FrameData& frame,
     // The underside in a cooler, darker tint, so folds and curls read at a glance.
     s.back = mix(run.layer_colors[l], srgb8(70, 95, 150), 0.55f);
     s.wireframe = true;
+    s.smooth = true;
+    s.casts_shadow = true;
     if (l < run.layer_textures.size() && run.layer_textures[l] &&
         frame.layers[l].uv.rows() == s.x.rows()) {
       s.texture = run.layer_textures[l];
@@ -140,6 +201,10 @@ WorldScene frame_scene(const RunData& run, const FrameData& frame,
   }
   for (std::size_t i = 0; i < run.obstacles.size() && i < frame.poses.size(); ++i) {
     Surface s = obstacle_surface(run.obstacles[i], frame.poses[i], focus);
+    const bool is_plane = run.obstacles[i].type == "plane";
+    s.casts_shadow = !is_plane;
+    s.receives_shadow = static_cast<int>(i) == plane_ground;
+    s.smooth = run.obstacles[i].type == "sphere" || run.obstacles[i].type == "mesh";
     if (s.faces.rows() > 0) scene.surfaces.push_back(std::move(s));
   }
   if (frame.has_material) {

@@ -43,8 +43,16 @@ Eigen::AlignedBox3d frame_bounds(const RunData& run, const FrameData& frame);
 /// combined in order).
 Eigen::AlignedBox3d run_bounds(const RunData& run);
 
-/// Everything to draw for a frame; `focus` (the run's box) places the planes' squares.
-WorldScene frame_scene(const RunData& run, const FrameData& frame,
-                       const Eigen::AlignedBox3d& focus);
+/// Where the ground goes for a run whose frames fill `focus`: against gravity (+z without
+/// it), on the highest plane obstacle facing up that lies below the focus's centre (not
+/// drawn again, but shadowed), else just under the focus's lowest point; its square and
+/// fade scale with the focus's size.
+Ground ground_for(const RunData& run, const Eigen::AlignedBox3d& focus);
+
+/// Everything to draw for a frame; `focus` (the run's box) places the planes' squares and
+/// the ground, which is left out when `ground` is false. Layers shade smooth and cast the
+/// ground's shadow, as do the sphere, box and mesh obstacles.
+WorldScene frame_scene(const RunData& run, const FrameData& frame, const Eigen::AlignedBox3d& focus,
+                       bool ground = true);
 
 }  // namespace lamina::render

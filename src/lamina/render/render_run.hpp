@@ -22,9 +22,10 @@ struct RenderOptions {
   bool material = false;                      ///< --material: the material-space view
   bool plot = false;                          ///< --plot: charts from stats.jsonl
   bool wireframe = false;                     ///< --wireframe: edges over the 3D surfaces
-  bool separation = true;         ///< colour material-view triangles by separation/threshold
-  int supersample = 3;            ///< anti-aliasing: samples per pixel along each axis
-  int threads = 0;                ///< frames rendered at once; 0 = all cores
+  bool ground = true;      ///< a ground with the sheet's soft shadow (--no-ground leaves it out)
+  bool separation = true;  ///< colour material-view triangles by separation/threshold
+  int supersample = 3;     ///< anti-aliasing: samples per pixel along each axis
+  int threads = 0;         ///< frames rendered at once; 0 = all cores
   std::string ffmpeg = "ffmpeg";  ///< the ffmpeg program (name on PATH or path)
   /// Progress as one line rewritten in place (for a terminal); otherwise a plain line at
   /// each tenth of the work, so logs hold no carriage returns.

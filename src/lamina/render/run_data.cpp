@@ -94,6 +94,8 @@ void read_scene(const json& s, RunData& run) {
     run.thickness.push_back(thickness);
   }
 
+  vec3(s, "gravity", run.gravity);
+
   if (s.contains("obstacles") && s["obstacles"].is_array()) {
     for (const json& o : s["obstacles"]) {
       ObstacleShape shape;

@@ -63,6 +63,7 @@ struct RunData {
   FractureOptions::Criterion criterion = FractureOptions::Criterion::Traction;
   std::vector<double> thickness;  ///< m per layer (0 if unknown)
   std::vector<ObstacleShape> obstacles;
+  Vec3 gravity{0.0, 0.0, -9.81};     ///< the scene's gravity: the ground lies against it
   std::optional<Camera> camera;      ///< the scene's camera, when it sets one
   std::vector<int> frames;           ///< frame numbers with a PLY for every layer, ascending
   std::vector<int> material_frames;  ///< frame numbers of material/<FFFFF>.ply, ascending

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 #include "lamina/render/rasterizer.hpp"
 
@@ -34,6 +35,168 @@ int clip_near(const std::array<Vec3, 3>& in, double near, std::array<Vec3, 4>& o
 
 WorldStyle::WorldStyle()
     : background(srgb8(236, 239, 244)), background_bottom(srgb8(196, 202, 212)) {}
+
+Points3 vertex_normals(const Points3& x, const Triangles& faces) {
+  Points3 out = Points3::Zero(x.rows(), 3);
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+    const std::array<int, 3> v = {faces(f, 0), faces(f, 1), faces(f, 2)};
+    const Vec3 a = x.row(v[0]), b = x.row(v[1]), c = x.row(v[2]);
+    Vec3 n = (b - a).cross(c - a);
+    const double len = n.norm();
+    if (!(len > 0)) continue;
+    n /= len;
+    // Each corner adds the face normal weighted by its angle there.
+    const std::array<Vec3, 3> p = {a, b, c};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 e1 = p[static_cast<std::size_t>((k + 1) % 3)] - p[static_cast<std::size_t>(k)];
+      const Vec3 e2 = p[static_cast<std::size_t>((k + 2) % 3)] - p[static_cast<std::size_t>(k)];
+      const double angle = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
+      out.row(v[static_cast<std::size_t>(k)]) += angle * n.transpose();
+    }
+  }
+  for (Eigen::Index i = 0; i < out.rows(); ++i) {
+    const double len = out.row(i).norm();
+    if (len > 0) out.row(i) /= len;
+  }
+  return out;
+}
+
+float ShadowMap::at(const Vec3& p) const {
+  if (nu <= 0 || nv <= 0) return 0.0f;
+  const double h = (p - origin).dot(up);
+  const Vec3 q = p - h / light.dot(up) * light - origin;
+  // Texel centres sit at (i + ½)·cell.
+  const double s = q.dot(u) / cell - 0.5, t = q.dot(v) / cell - 0.5;
+  const double fs = std::floor(s), ft = std::floor(t);
+  const int i0 = static_cast<int>(fs), j0 = static_cast<int>(ft);
+  const double as = s - fs, at = t - ft;
+  auto texel = [&](int i, int j) {
+    return i < 0 || j < 0 || i >= nu || j >= nv
+               ? 0.0
+               : static_cast<double>(coverage[static_cast<std::size_t>(j) * nu + i]);
+  };
+  const double c = (1 - as) * (1 - at) * texel(i0, j0) + as * (1 - at) * texel(i0 + 1, j0) +
+                   (1 - as) * at * texel(i0, j0 + 1) + as * at * texel(i0 + 1, j0 + 1);
+  return static_cast<float>(c);
+}
+
+ShadowMap ground_shadow(const std::vector<Surface>& surfaces, const Ground& ground,
+                        const View& view, int texels) {
+  ShadowMap m;
+  m.strength = ground.strength;
+  m.up = ground.up.norm() > 0 ? Vec3(ground.up.normalized()) : Vec3(0, 0, 1);
+  m.u = (std::abs(m.up.x()) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0)).cross(m.up).normalized();
+  m.v = m.up.cross(m.u);
+  // The light leans from straight above towards the key light's side (upper left, behind
+  // the viewer), so the shadow falls to the lower right of what casts it.
+  const Vec3 key = -0.45 * view.right() + 0.65 * view.up() - 0.6 * view.forward();
+  Vec3 side = key - key.dot(m.up) * m.up;
+  side = side.norm() > 1e-9 ? Vec3(side.normalized()) : m.u;
+  m.light = (std::cos(ground.tilt) * m.up + std::sin(ground.tilt) * side).normalized();
+
+  // Every casting face, projected into plane coordinates, with its mean height.
+  struct Flat {
+    std::array<Vec2, 3> p;
+    double height;
+  };
+  std::vector<Flat> flats;
+  Eigen::AlignedBox2d box;
+  const double lift = m.light.dot(m.up);
+  for (const Surface& s : surfaces) {
+    if (!s.casts_shadow) continue;
+    for (Eigen::Index f = 0; f < s.faces.rows(); ++f) {
+      Flat fl{};
+      bool above = false, finite = true;
+      double hsum = 0;
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 p = s.x.row(s.faces(f, k));
+        finite = finite && p.allFinite();
+        const double h = (p - ground.point).dot(m.up);
+        above = above || h > 0;
+        hsum += std::max(h, 0.0);
+        const Vec3 q = p - std::max(h, 0.0) / lift * m.light - ground.point;
+        fl.p[static_cast<std::size_t>(k)] = Vec2(q.dot(m.u), q.dot(m.v));
+      }
+      if (!above || !finite) continue;
+      fl.height = hsum / 3.0;
+      for (const Vec2& q : fl.p) box.extend(q);
+      flats.push_back(fl);
+    }
+  }
+  if (flats.empty()) return m;
+
+  double mean_height = 0;
+  for (const Flat& fl : flats) mean_height += fl.height;
+  mean_height /= static_cast<double>(flats.size());
+  const double extent = std::max(box.sizes().maxCoeff(), 1e-6);
+  m.cell = extent / std::max(texels, 8);
+  const double penumbra = std::tan(ground.softness) * mean_height;  // half-width, m
+  const int radius = std::clamp(static_cast<int>(std::lround(0.5 * penumbra / m.cell)), 1, 48);
+  const int margin = 2 * radius + 2;
+  const Vec2 lo = box.min() - Vec2::Constant(margin * m.cell);
+  m.origin = ground.point + lo.x() * m.u + lo.y() * m.v;
+  m.nu = static_cast<int>(std::ceil(box.sizes().x() / m.cell)) + 2 * margin;
+  m.nv = static_cast<int>(std::ceil(box.sizes().y() / m.cell)) + 2 * margin;
+  std::vector<float> cov(static_cast<std::size_t>(m.nu) * static_cast<std::size_t>(m.nv), 0.0f);
+
+  // Coverage at texel centres, by the signs of the three edge functions.
+  for (const Flat& fl : flats) {
+    std::array<Vec2, 3> t;
+    for (int k = 0; k < 3; ++k)
+      t[static_cast<std::size_t>(k)] = (fl.p[static_cast<std::size_t>(k)] - lo) / m.cell;
+    const double area =
+        (t[1] - t[0]).x() * (t[2] - t[0]).y() - (t[1] - t[0]).y() * (t[2] - t[0]).x();
+    if (area == 0) continue;
+    const double sign = area > 0 ? 1.0 : -1.0;
+    const int i0 =
+        std::max(0, static_cast<int>(std::floor(std::min({t[0].x(), t[1].x(), t[2].x()}))));
+    const int i1 =
+        std::min(m.nu - 1, static_cast<int>(std::ceil(std::max({t[0].x(), t[1].x(), t[2].x()}))));
+    const int j0 =
+        std::max(0, static_cast<int>(std::floor(std::min({t[0].y(), t[1].y(), t[2].y()}))));
+    const int j1 =
+        std::min(m.nv - 1, static_cast<int>(std::ceil(std::max({t[0].y(), t[1].y(), t[2].y()}))));
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const Vec2 c(i + 0.5, j + 0.5);
+        bool inside = true;
+        for (int k = 0; k < 3 && inside; ++k) {
+          const Vec2& a = t[static_cast<std::size_t>(k)];
+          const Vec2& b = t[static_cast<std::size_t>((k + 1) % 3)];
+          inside = sign * ((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x()) >= 0;
+        }
+        if (inside) cov[static_cast<std::size_t>(j) * m.nu + i] = 1.0f;
+      }
+  }
+
+  // Two box blurs along each axis: a tent of half-width 2·radius, about the penumbra.
+  std::vector<float> tmp(cov.size());
+  auto blur = [&](bool along_u) {
+    const int n = along_u ? m.nu : m.nv, lines = along_u ? m.nv : m.nu;
+    for (int l = 0; l < lines; ++l) {
+      auto idx = [&](int k) {
+        return along_u ? static_cast<std::size_t>(l) * m.nu + k
+                       : static_cast<std::size_t>(k) * m.nu + l;
+      };
+      double sum = 0;
+      for (int k = -radius; k <= radius; ++k)
+        if (k >= 0 && k < n) sum += cov[idx(k)];
+      for (int k = 0; k < n; ++k) {
+        tmp[idx(k)] = static_cast<float>(sum / (2 * radius + 1));
+        const int out = k - radius, in = k + radius + 1;
+        if (out >= 0) sum -= cov[idx(out)];
+        if (in < n) sum += cov[idx(in)];
+      }
+    }
+    cov.swap(tmp);
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    blur(true);
+    blur(false);
+  }
+  m.coverage = std::move(cov);
+  return m;
+}
 
 float face_light(const Vec3& n, const View& view) {
   // Key light from the upper left behind the viewer, fill from the right, both fixed to
@@ -113,9 +276,43 @@ Image draw_world(const WorldScene& scene, const Camera& camera, int width, int h
                 bias);
   };
 
-  // Surfaces, each face flat-shaded; the side facing the eye picks the colour.
+  std::optional<ShadowMap> shadow;
+  if (scene.ground) shadow = ground_shadow(scene.surfaces, *scene.ground, view);
+  auto shade_factor = [&](const Vec3& p) {
+    return shadow ? 1.0f - shadow->strength * shadow->at(p) : 1.0f;
+  };
+
+  // The ground first: a square whose colour fades into the horizon with distance.
+  if (scene.ground && scene.ground->draw) {
+    const Ground& g = *scene.ground;
+    const Vec3 up = g.up.normalized(), u = shadow->u, v = shadow->v;
+    const std::array<Vec3, 4> q = {g.point + g.half_size * (-u - v),
+                                   g.point + g.half_size * (u - v), g.point + g.half_size * (u + v),
+                                   g.point + g.half_size * (-u + v)};
+    const Vec3 facing = up.dot(view.eye() - g.point) >= 0 ? up : Vec3(-up);
+    const float light = face_light(facing, view);
+    for (const auto& [i, j, k] : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{0, 2, 3}}) {
+      const Vec3 a = q[static_cast<std::size_t>(i)], b = q[static_cast<std::size_t>(j)],
+                 c = q[static_cast<std::size_t>(k)];
+      const Rasterizer::Shader shade = [&](double wa, double wb, double wc) {
+        const Vec3 p = wa * a + wb * b + wc * c;
+        const double d = (p - g.point).norm();
+        const double t = std::clamp((d - g.fade_start) / (g.half_size - g.fade_start), 0.0, 1.0);
+        const float fade = static_cast<float>(t * t * (3.0 - 2.0 * t));
+        const Color lit = (g.color * (light * shade_factor(p))).cwiseMin(1.0f);
+        return mix(lit, g.horizon, fade);
+      };
+      draw_clipped({view.to_camera(a), view.to_camera(b), view.to_camera(c)}, &shade,
+                   Color::Zero());
+    }
+  }
+
+  // Surfaces: the side facing the eye picks the colour; flat faces need no shader.
+  const double crease = std::cos(kCreaseDeg * M_PI / 180.0);
   for (const Surface& s : scene.surfaces) {
     const bool textured = s.texture && !s.texture->empty() && s.uv.rows() == s.x.rows();
+    const bool shadowed = shadow && s.receives_shadow;
+    const Points3 normals = s.smooth ? vertex_normals(s.x, s.faces) : Points3();
     for (Eigen::Index f = 0; f < s.faces.rows(); ++f) {
       const Vec3 a = s.x.row(s.faces(f, 0)), b = s.x.row(s.faces(f, 1)), c = s.x.row(s.faces(f, 2));
       Vec3 n = (b - a).cross(c - a);
@@ -125,22 +322,39 @@ Image draw_world(const WorldScene& scene, const Camera& camera, int width, int h
       const bool front = n.dot(view.eye() - (a + b + c) / 3.0) >= 0;
       const std::array<Vec3, 3> cam = {view.to_camera(a), view.to_camera(b), view.to_camera(c)};
       const Vec3 facing = front ? n : Vec3(-n);
-      if (textured) {
-        const float light = face_light(facing, view);
-        const Vec2 ua = s.uv.row(s.faces(f, 0)), ub = s.uv.row(s.faces(f, 1)),
-                   uc = s.uv.row(s.faces(f, 2));
-        const Rasterizer::Shader shade = [&](double wa, double wb, double wc) {
-          Color t = s.texture->at(wa * ua + wb * ub + wc * uc);
-          if (!front) t = mix(t, s.back, s.back_tint);
-          return Color((t * light).cwiseMin(1.0f));
-        };
-        draw_clipped(cam, &shade, Color::Zero());
-        continue;
-      }
       const Color base =
           front ? (s.face_colors.empty() ? s.front : s.face_colors[static_cast<std::size_t>(f)])
                 : s.back;
-      draw_clipped(cam, nullptr, shade_face(base, facing, view));
+      if (!textured && !s.smooth && !shadowed) {
+        draw_clipped(cam, nullptr, shade_face(base, facing, view));
+        continue;
+      }
+      // Corner normals, turned to the side the eye sees.
+      std::array<Vec3, 3> cn;
+      for (int k = 0; k < 3; ++k) {
+        Vec3 nk = s.smooth ? Vec3(normals.row(s.faces(f, k))) : n;
+        if (!(nk.dot(n) >= crease)) nk = n;
+        cn[static_cast<std::size_t>(k)] = front ? nk : Vec3(-nk);
+      }
+      const float flat_light = face_light(facing, view);
+      const Rasterizer::Shader shade = [&](double wa, double wb, double wc) {
+        Color col = base;
+        if (textured) {
+          col = s.texture->at(wa * s.uv.row(s.faces(f, 0)) + wb * s.uv.row(s.faces(f, 1)) +
+                              wc * s.uv.row(s.faces(f, 2)));
+          if (!front) col = mix(col, s.back, s.back_tint);
+        }
+        float light = flat_light;
+        if (s.smooth) {
+          Vec3 ns = wa * cn[0] + wb * cn[1] + wc * cn[2];
+          const double l = ns.norm();
+          ns = l > 0 && ns.dot(facing) > 0 ? Vec3(ns / l) : facing;
+          light = face_light(ns, view);
+        }
+        if (shadowed) light *= shade_factor(wa * a + wb * b + wc * c);
+        return Color((col * light).cwiseMin(1.0f));
+      };
+      draw_clipped(cam, &shade, Color::Zero());
     }
   }
 
