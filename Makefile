@@ -12,7 +12,7 @@ LAMINA  := $(BUILD)/lamina
 CHECK_TARGETS ?= all
 CHECK_FILTER  ?=
 
-.PHONY: run test build bench deps configure check clean
+.PHONY: run test build bench gallery deps configure check clean
 
 deps:
 	@scripts/install-deps
@@ -40,6 +40,11 @@ check: deps
 
 bench: build
 	$(BUILD)/bench/lamina_bench
+
+# Run the paper's examples and write docs/gallery/ (stills, time plots) and docs/results.md;
+# videos and run folders go to out/gallery/. About 15 min on this 2-core machine.
+gallery: build
+	scripts/gallery --threads $(JOBS)
 
 clean:
 	rm -rf build
