@@ -60,6 +60,7 @@ TEST(SceneDefaults, MinimalSceneGetsSectionDefaults) {
   EXPECT_EQ(s.fracture.criterion, FractureOptions::Criterion::Traction);
   EXPECT_DOUBLE_EQ(s.fracture.relaxation_radius, 0.0);
   EXPECT_DOUBLE_EQ(s.fracture.min_vertex_distance, 0.001);
+  EXPECT_DOUBLE_EQ(s.fracture.snap_fraction, 0.0);
   EXPECT_DOUBLE_EQ(s.fracture.min_crack_angle_deg, 11.25);
   EXPECT_EQ(s.solver.bending, SolverOptions::Bending::Implicit);
   EXPECT_EQ(s.solver.strain_limit, Vec2(0.9, 1.1));

@@ -46,7 +46,7 @@ inline nlohmann::json full_scene_json(const std::filesystem::path& dir) {
     },
     "mesh": {"max_edge": 0.05, "min_edge": 0.005, "adaptive": false, "remesh": true, "refine_fraction": 0.8,
              "gradation": 0.3, "min_angle_deg": 25},
-    "fracture": {"enabled": false, "relaxation": false, "min_vertex_distance": 0.002,
+    "fracture": {"enabled": false, "relaxation": false, "min_vertex_distance": 0.002, "snap_fraction": 0.1,
                  "min_crack_angle_deg": 20, "max_cuts_per_frame": 50, "criterion": "force",
                  "relaxation_radius": 0.01},
     "solver": {"bending": "explicit", "pcg_tolerance": 1e-8, "pcg_max_iterations": 500,

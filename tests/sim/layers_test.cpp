@@ -139,6 +139,56 @@ TEST(Layers, TwoLayersOfDifferentToughnessTearOutOfPlaneAlongDifferentEdges) {
   EXPECT_GE(near_tear, 0.9 * broken);
 }
 
+// Two layers crack along nearby lines; each crack adds vertices where it crosses edges, and
+// the shared triangulation keeps them all. With fracture.snap_fraction a crack end within a
+// quarter of its reach of a vertex ends on it, so the two cracks share vertices instead of
+// leaving slivers between them: the same tear, without its smallest triangles.
+TEST(Layers, SnappingToNearbyVerticesKeepsTwoLayersCracksFromLeavingSlivers) {
+  auto tear = [](double snap_fraction, double& shortest, double& min_angle, std::vector<int>& cuts,
+                 int& slivers) {
+    Scene scene = two_layer_tear("[0, 0, 0.08]");
+    scene.fracture.snap_fraction = snap_fraction;
+    Simulation sim(scene);
+    FrameStats last;
+    for (int f = 0; f < scene.time.frames; ++f) last = sim.advance_frame();
+    const MaterialMesh& m = sim.mesh();
+    shortest = 1e9;
+    slivers = 0;  // faces with an angle under 10°
+    for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+      double smallest = M_PI;
+      for (int k = 0; k < 3; ++k) {
+        const Vec2 a = m.X.row(m.F(f, k)), b = m.X.row(m.F(f, (k + 1) % 3)),
+                   c = m.X.row(m.F(f, (k + 2) % 3));
+        shortest = std::min(shortest, (b - a).norm());
+        const Vec2 u = b - a, w = c - a;
+        smallest =
+            std::min(smallest, std::atan2(std::abs(u.x() * w.y() - u.y() * w.x()), u.dot(w)));
+      }
+      slivers += smallest < 10.0 * M_PI / 180.0;
+    }
+    min_angle = last.min_angle_deg;
+    cuts = last.cuts;
+  };
+  double short0 = 0, angle0 = 0, short1 = 0, angle1 = 0;
+  std::vector<int> cuts0, cuts1;
+  int slivers0 = 0, slivers1 = 0;
+  tear(0.0, short0, angle0, cuts0, slivers0);
+  tear(0.25, short1, angle1, cuts1, slivers1);
+  std::printf(
+      "snap 0: shortest edge %.2e m, min angle %.1f deg, %d faces under 10 deg, cuts "
+      "%d/%d; snap 0.25: %.2e m, %.1f deg, %d faces, cuts %d/%d\n",
+      short0, angle0, slivers0, cuts0[0], cuts0[1], short1, angle1, slivers1, cuts1[0], cuts1[1]);
+  // Both still tear both layers beyond the notch.
+  ASSERT_EQ(cuts1.size(), 2u);
+  EXPECT_GE(cuts1[0], 10);
+  EXPECT_GE(cuts1[1], 10);
+  // Measured: the smallest angle 5.6° → 14.2°, faces under 10° 5 → 0, the shortest edge
+  // 1.05 → 1.35 mm.
+  EXPECT_GE(angle1, 2.0 * angle0);
+  EXPECT_GE(short1, short0);
+  EXPECT_LT(slivers1, slivers0);
+}
+
 TEST(Layers, TheSameSheetPulledInPlaneBelowThresholdKeepsEverySpring) {
   const Scene scene = two_layer_tear("[0.001, 0, 0]");
   Simulation sim(scene);

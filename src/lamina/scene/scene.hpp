@@ -98,6 +98,9 @@ struct FractureOptions {
   bool relaxation = true;
   double relaxation_radius = 0.0;      ///< m; 0 relaxes the nodes of the cut only (the paper)
   double min_vertex_distance = 0.001;  ///< m
+  /// Crack ends also snap to vertices closer than this fraction of the crack's reach into
+  /// its wedge (about the local edge length).
+  double snap_fraction = 0.0;
   double min_crack_angle_deg = 11.25;
   int max_cuts_per_frame = 200;
 };

@@ -356,6 +356,12 @@ SpecPtr<FractureOptions> fracture_spec() {
             "cut's nodes only, as in the paper)"),
       field("min_vertex_distance", &FractureOptions::min_vertex_distance, number(above(0)), "m",
             "crack ends snap to vertices closer than this"),
+      field("snap_fraction", &FractureOptions::snap_fraction, number(between(0, 0.5, false, true)),
+            "",
+            "crack ends also snap to vertices closer than this fraction of the crack's reach "
+            "into its wedge (about the local edge length), so cracks that run close together, "
+            "as two layers' cracks do, share vertices instead of leaving slivers between them "
+            "(0: min_vertex_distance alone)"),
       field("min_crack_angle_deg", &FractureOptions::min_crack_angle_deg,
             number(between(0, 90, true, false)), "deg",
             "a branch closer than this to an existing cut is refused"),

@@ -347,7 +347,7 @@ void Simulation::fracture(FrameStats& stats) {
       op.a = origin;
       op.b = ray.end;
       op.mask = 1u << best_layer;
-      op.snap = fo.min_vertex_distance;
+      op.snap = std::max(fo.min_vertex_distance, fo.snap_fraction * ray.reach);
       ops.push_back(op);
     }
     if (!ok || ops.empty()) {
