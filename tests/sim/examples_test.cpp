@@ -44,5 +44,46 @@ TEST(Examples, TheBallTearsThroughThePaperAndSlowsDoingIt) {
   EXPECT_LT(last.triangles, 6000);
 }
 
+// scenes/paper_two_layer.json (paper Figure 6b): a 1 m two-layer paper sheet hanging from two
+// grips that part and turn, for its first 16 frames (0.53 s): the tear has started from the
+// notch in both layers, along paths of their own, and the layers have come apart along it.
+TEST(Examples, TheTwoLayerPaperTearsInBothLayersAndDelaminates) {
+  const Scene scene =
+      load_scene(test::source_dir() / "scenes" / "paper_two_layer.json", {"time.frames=16"});
+  Simulation sim(scene);
+  ASSERT_EQ(sim.model().num_layers(), 2);
+  const int springs = static_cast<int>(sim.model().springs.size());
+  const int triangles = sim.mesh().num_faces();
+  FrameStats last;
+  for (int f = 0; f < scene.time.frames; ++f) {
+    last = sim.advance_frame();
+    ASSERT_TRUE(sim.state().x.allFinite()) << "frame " << last.frame;
+  }
+  int only0 = 0, only1 = 0;
+  for (const ConstrainedEdge& e : sim.mesh().edges) {
+    if (e.kind != EdgeKind::Cut) continue;
+    only0 += e.layer_mask == 1u;
+    only1 += e.layer_mask == 2u;
+  }
+  std::printf(
+      "two layers: %d triangles at the start, %d now; cuts %d / %d (%d and %d in one "
+      "layer only); %d pieces / %d; springs %d -> %d\n",
+      triangles, last.triangles, last.cuts[0], last.cuts[1], only0, only1, last.fragments[0],
+      last.fragments[1], springs, last.springs_alive);
+  // About the paper's 5 K triangles per layer at the start (measured 5 572).
+  EXPECT_GT(triangles, 4500);
+  EXPECT_LT(triangles, 6500);
+  // Both layers cracked beyond the notch (2 edges), each along a path of its own.
+  ASSERT_EQ(last.cuts.size(), 2u);
+  EXPECT_GE(last.cuts[0], 20);
+  EXPECT_GE(last.cuts[1], 20);
+  EXPECT_GE(only0, 5);
+  EXPECT_GE(only1, 5);
+  // The layers came apart along the tear, and the sheet is still in a few large pieces.
+  EXPECT_LE(last.springs_alive, springs - 10);
+  EXPECT_LE(last.fragments[0], 6);
+  EXPECT_LE(last.fragments[1], 6);
+}
+
 }  // namespace
 }  // namespace lamina
