@@ -141,8 +141,9 @@ int main(int argc, char** argv) {
   render->add_flag("--plot", ropt.plot,
                    "plots of stats.jsonl (timings, triangles, energies, handle forces)");
   render->add_flag("--wireframe", ropt.wireframe, "draw mesh edges over the shaded sheet");
-  bool no_ground = false;
+  bool no_ground = false, no_cuts = false;
   render->add_flag("--no-ground", no_ground, "leave out the ground and the sheet's shadow on it");
+  render->add_flag("--no-cuts", no_cuts, "leave out the red strokes along cut edges");
   render->add_option("--threads", ropt.threads, "worker threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
 
@@ -196,6 +197,7 @@ int main(int argc, char** argv) {
       if (!render_frames.empty()) ropt.frames = lamina::render::parse_frame_range(render_frames);
       if (!render_camera.empty()) ropt.camera = lamina::render::parse_camera(render_camera);
       ropt.ground = !no_ground;
+      ropt.cuts = !no_cuts;
       // Progress and warnings share stderr (render_run prints each warning once); -q
       // silences both.
       ropt.redraw_progress = ::isatty(2) != 0;

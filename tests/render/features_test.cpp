@@ -68,12 +68,13 @@ fs::path write_flat_run(const std::string& name) {
   return dir;
 }
 
-Image render_flat(const std::string& name) {
+Image render_flat(const std::string& name, bool cuts = true) {
   const fs::path dir = write_flat_run(name);
   RenderOptions opt;
   opt.width = kWidth;
   opt.height = kHeight;
   opt.camera = top_camera();
+  opt.cuts = cuts;
   std::ostringstream progress;
   render_run(dir, opt, progress);
   return read_png(dir / "render" / "frame_00000.png");
@@ -165,6 +166,26 @@ TEST(RenderFeatures, CutStrokesFollowTheCutsOfEachLayer) {
         EXPECT_GT(d, 0.3) << "a stroke at u = " << p.u << " on layer " << layer;
     }
   }
+}
+
+TEST(RenderFeatures, NoCutsLeavesTheStrokesOutAndChangesNothingElse) {
+  const Image with = render_flat("features_with_cuts"),
+              without = render_flat("features_no_cuts", false);
+  const Color red = srgb8(230, 40, 20);
+  int red_with = 0, red_without = 0, changed = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      const Eigen::Vector3d p(x + 0.5, y + 0.5, 0);
+      red_with += (linear_at(with, p) - red).cwiseAbs().maxCoeff() < 0.05f;
+      red_without += (linear_at(without, p) - red).cwiseAbs().maxCoeff() < 0.05f;
+      const std::uint8_t *a = with.at(x, y), *b = without.at(x, y);
+      changed += a[0] != b[0] || a[1] != b[1] || a[2] != b[2];
+    }
+  EXPECT_GT(red_with, 50);
+  EXPECT_EQ(red_without, 0);
+  // Only the strokes (and their anti-aliased borders) differ: a few per cent of the image.
+  EXPECT_GE(changed, red_with);
+  EXPECT_LT(changed, kWidth * kHeight / 20);
 }
 
 }  // namespace

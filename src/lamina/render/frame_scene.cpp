@@ -174,7 +174,7 @@ Ground ground_for(const RunData& run, const Eigen::AlignedBox3d& focus) {
 }
 
 WorldScene frame_scene(const RunData& run, const FrameData& frame, const Eigen::AlignedBox3d& focus,
-                       bool ground) {
+                       bool ground, bool cuts) {
   WorldScene scene;
   if (ground) scene.ground = ground_for(run, focus);
   const int plane_ground =
@@ -207,15 +207,15 @@ WorldScene frame_scene(const RunData& run, const FrameData& frame, const Eigen::
     s.smooth = run.obstacles[i].type == "sphere" || run.obstacles[i].type == "mesh";
     if (s.faces.rows() > 0) scene.surfaces.push_back(std::move(s));
   }
-  if (frame.has_material) {
-    Segments cuts;
-    cuts.color = srgb8(230, 40, 20);
-    cuts.width_px = 2.5;
+  if (cuts && frame.has_material) {
+    Segments strokes;
+    strokes.color = srgb8(230, 40, 20);
+    strokes.width_px = 2.5;
     for (std::size_t l = 0; l < frame.layers.size(); ++l) {
       auto segs = cut_segments(frame.layers[l], frame.material, static_cast<int>(l));
-      cuts.segments.insert(cuts.segments.end(), segs.begin(), segs.end());
+      strokes.segments.insert(strokes.segments.end(), segs.begin(), segs.end());
     }
-    if (!cuts.segments.empty()) scene.lines.push_back(std::move(cuts));
+    if (!strokes.segments.empty()) scene.lines.push_back(std::move(strokes));
   }
   return scene;
 }

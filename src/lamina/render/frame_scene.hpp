@@ -50,9 +50,10 @@ Eigen::AlignedBox3d run_bounds(const RunData& run);
 Ground ground_for(const RunData& run, const Eigen::AlignedBox3d& focus);
 
 /// Everything to draw for a frame; `focus` (the run's box) places the planes' squares and
-/// the ground, which is left out when `ground` is false. Layers shade smooth and cast the
-/// ground's shadow, as do the sphere, box and mesh obstacles.
+/// the ground, which is left out when `ground` is false; the cut edges are stroked unless
+/// `cuts` is false. Layers shade smooth and cast the ground's shadow, as do the sphere, box
+/// and mesh obstacles.
 WorldScene frame_scene(const RunData& run, const FrameData& frame, const Eigen::AlignedBox3d& focus,
-                       bool ground = true);
+                       bool ground = true, bool cuts = true);
 
 }  // namespace lamina::render

@@ -120,8 +120,8 @@ void render_frames(const RunData& run, const RenderOptions& opt, std::ostream& p
   tbb::parallel_for(std::size_t(0), frames.size(), [&](std::size_t i) {
     const FrameData fd = load_frame(run, frames[i]);
     pngs[i] = dir / ("frame_" + frame_tag(frames[i]) + ".png");
-    write_png(pngs[i], draw_world(frame_scene(run, fd, box, opt.ground), camera, opt.width,
-                                  opt.height, style));
+    write_png(pngs[i], draw_world(frame_scene(run, fd, box, opt.ground, opt.cuts), camera,
+                                  opt.width, opt.height, style));
     bar.tick();
   });
   summary.frames = static_cast<int>(frames.size());

@@ -23,6 +23,7 @@ struct RenderOptions {
   bool plot = false;                          ///< --plot: charts from stats.jsonl
   bool wireframe = false;                     ///< --wireframe: edges over the 3D surfaces
   bool ground = true;      ///< a ground with the sheet's soft shadow (--no-ground leaves it out)
+  bool cuts = true;        ///< cut edges stroked in red (--no-cuts leaves them out)
   bool separation = true;  ///< colour material-view triangles by separation/threshold
   int supersample = 3;     ///< anti-aliasing: samples per pixel along each axis
   int threads = 0;         ///< frames rendered at once; 0 = all cores
