@@ -140,15 +140,11 @@ int ground_plane(const RunData& run, const Vec3& up, const Vec3& centre) {
   return best;
 }
 
-Vec3 up_of(const RunData& run) {
-  return run.gravity.norm() > 0 ? Vec3(-run.gravity.normalized()) : Vec3(0, 0, 1);
-}
-
 }  // namespace
 
-Ground ground_for(const RunData& run, const Eigen::AlignedBox3d& focus) {
+Ground ground_for(const RunData& run, const Eigen::AlignedBox3d& focus, int* plane_obstacle) {
   Ground g;
-  g.up = up_of(run);
+  g.up = run.gravity.norm() > 0 ? Vec3(-run.gravity.normalized()) : Vec3(0, 0, 1);
   const Vec3 centre = focus.isEmpty() ? Vec3(Vec3::Zero()) : Vec3(focus.center());
   const double size = focus.isEmpty() ? 1.0 : std::max(focus.diagonal().norm(), 1e-3);
   g.half_size = 12.0 * size;
@@ -156,6 +152,7 @@ Ground ground_for(const RunData& run, const Eigen::AlignedBox3d& focus) {
   g.color = srgb8(206, 204, 198);
   g.horizon = srgb8(200, 205, 214);
   const int plane = ground_plane(run, g.up, centre);
+  if (plane_obstacle) *plane_obstacle = plane;
   if (plane >= 0) {
     g.draw = false;  // the obstacle's own squares are the ground
     const Vec3 p = run.obstacles[static_cast<std::size_t>(plane)].reference;
@@ -176,11 +173,8 @@ Ground ground_for(const RunData& run, const Eigen::AlignedBox3d& focus) {
 WorldScene frame_scene(const RunData& run, const FrameData& frame, const Eigen::AlignedBox3d& focus,
                        bool ground, bool cuts) {
   WorldScene scene;
-  if (ground) scene.ground = ground_for(run, focus);
-  const int plane_ground =
-      ground ? ground_plane(run, up_of(run),
-                            focus.isEmpty() ? Vec3(Vec3::Zero()) : Vec3(focus.center()))
-             : -1;
+  int plane_ground = -1;  // the plane obstacle the ground lies on
+  if (ground) scene.ground = ground_for(run, focus, &plane_ground);
   for (std::size_t l = 0; l < frame.layers.size(); ++l) {
     Surface s;
     s.x = frame.layers[l].x;

@@ -46,8 +46,10 @@ Eigen::AlignedBox3d run_bounds(const RunData& run);
 /// Where the ground goes for a run whose frames fill `focus`: against gravity (+z without
 /// it), on the highest plane obstacle facing up that lies below the focus's centre (not
 /// drawn again, but shadowed), else just under the focus's lowest point; its square and
-/// fade scale with the focus's size.
-Ground ground_for(const RunData& run, const Eigen::AlignedBox3d& focus);
+/// fade scale with the focus's size. `plane_obstacle`, if given, receives that obstacle's
+/// index, or -1.
+Ground ground_for(const RunData& run, const Eigen::AlignedBox3d& focus,
+                  int* plane_obstacle = nullptr);
 
 /// Everything to draw for a frame; `focus` (the run's box) places the planes' squares and
 /// the ground, which is left out when `ground` is false; the cut edges are stroked unless

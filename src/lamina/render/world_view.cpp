@@ -83,13 +83,12 @@ float ShadowMap::at(const Vec3& p) const {
 ShadowMap ground_shadow(const std::vector<Surface>& surfaces, const Ground& ground,
                         const View& view, int texels) {
   ShadowMap m;
-  m.strength = ground.strength;
   m.up = ground.up.norm() > 0 ? Vec3(ground.up.normalized()) : Vec3(0, 0, 1);
   m.u = (std::abs(m.up.x()) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0)).cross(m.up).normalized();
   m.v = m.up.cross(m.u);
   // The light leans from straight above towards the key light's side (upper left, behind
   // the viewer), so the shadow falls to the lower right of what casts it.
-  const Vec3 key = -0.45 * view.right() + 0.65 * view.up() - 0.6 * view.forward();
+  const Vec3 key = CameraLights(view).key;
   Vec3 side = key - key.dot(m.up) * m.up;
   side = side.norm() > 1e-9 ? Vec3(side.normalized()) : m.u;
   m.light = (std::cos(ground.tilt) * m.up + std::sin(ground.tilt) * side).normalized();
@@ -198,23 +197,25 @@ ShadowMap ground_shadow(const std::vector<Surface>& surfaces, const Ground& grou
   return m;
 }
 
-float face_light(const Vec3& n, const View& view) {
-  // Key light from the upper left behind the viewer, fill from the right, both fixed to
-  // the camera so any view is lit the same way.
-  const Vec3 toward = -view.forward();
-  const Vec3 key = (-0.45 * view.right() + 0.65 * view.up() + 0.6 * toward).normalized();
-  const Vec3 fill = (0.7 * view.right() - 0.15 * view.up() + 0.7 * toward).normalized();
+// Key light from the upper left behind the viewer, fill from the right, both fixed to the
+// camera so any view is lit the same way.
+CameraLights::CameraLights(const View& view)
+    : key((-0.45 * view.right() + 0.65 * view.up() - 0.6 * view.forward()).normalized()),
+      fill((0.7 * view.right() - 0.15 * view.up() - 0.7 * view.forward()).normalized()) {}
+
+float CameraLights::at(const Vec3& n) const {
   const double k = std::max(0.0, n.dot(key)), f = std::max(0.0, n.dot(fill));
   return static_cast<float>(0.22 + 0.68 * k + 0.22 * f);
 }
 
-Color shade_face(const Color& base, const Vec3& n, const View& view) {
-  return (base * face_light(n, view)).cwiseMin(1.0f);
+Color shade_face(const Color& base, const Vec3& n, const CameraLights& lights) {
+  return (base * lights.at(n)).cwiseMin(1.0f);
 }
 
 Image draw_world(const WorldScene& scene, const Camera& camera, int width, int height,
                  const WorldStyle& style) {
   const View view(camera, width, height);
+  const CameraLights lights(view);
   Rasterizer r(width, height, style.supersample, style.background);
 
   // Background: a vertical gradient, one band per output row.
@@ -279,18 +280,18 @@ Image draw_world(const WorldScene& scene, const Camera& camera, int width, int h
   std::optional<ShadowMap> shadow;
   if (scene.ground) shadow = ground_shadow(scene.surfaces, *scene.ground, view);
   auto shade_factor = [&](const Vec3& p) {
-    return shadow ? 1.0f - shadow->strength * shadow->at(p) : 1.0f;
+    return shadow ? 1.0f - scene.ground->strength * shadow->at(p) : 1.0f;
   };
 
   // The ground first: a square whose colour fades into the horizon with distance.
   if (scene.ground && scene.ground->draw) {
     const Ground& g = *scene.ground;
-    const Vec3 up = g.up.normalized(), u = shadow->u, v = shadow->v;
+    const Vec3 &up = shadow->up, &u = shadow->u, &v = shadow->v;
     const std::array<Vec3, 4> q = {g.point + g.half_size * (-u - v),
                                    g.point + g.half_size * (u - v), g.point + g.half_size * (u + v),
                                    g.point + g.half_size * (-u + v)};
     const Vec3 facing = up.dot(view.eye() - g.point) >= 0 ? up : Vec3(-up);
-    const float light = face_light(facing, view);
+    const float light = lights.at(facing);
     for (const auto& [i, j, k] : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{0, 2, 3}}) {
       const Vec3 a = q[static_cast<std::size_t>(i)], b = q[static_cast<std::size_t>(j)],
                  c = q[static_cast<std::size_t>(k)];
@@ -326,7 +327,7 @@ Image draw_world(const WorldScene& scene, const Camera& camera, int width, int h
           front ? (s.face_colors.empty() ? s.front : s.face_colors[static_cast<std::size_t>(f)])
                 : s.back;
       if (!textured && !s.smooth && !shadowed) {
-        draw_clipped(cam, nullptr, shade_face(base, facing, view));
+        draw_clipped(cam, nullptr, shade_face(base, facing, lights));
         continue;
       }
       // Corner normals, turned to the side the eye sees.
@@ -336,12 +337,14 @@ Image draw_world(const WorldScene& scene, const Camera& camera, int width, int h
         if (!(nk.dot(n) >= crease)) nk = n;
         cn[static_cast<std::size_t>(k)] = front ? nk : Vec3(-nk);
       }
-      const float flat_light = face_light(facing, view);
+      const float flat_light = lights.at(facing);
+      const Vec2 ua = textured ? Vec2(s.uv.row(s.faces(f, 0))) : Vec2::Zero(),
+                 ub = textured ? Vec2(s.uv.row(s.faces(f, 1))) : Vec2::Zero(),
+                 uc = textured ? Vec2(s.uv.row(s.faces(f, 2))) : Vec2::Zero();
       const Rasterizer::Shader shade = [&](double wa, double wb, double wc) {
         Color col = base;
         if (textured) {
-          col = s.texture->at(wa * s.uv.row(s.faces(f, 0)) + wb * s.uv.row(s.faces(f, 1)) +
-                              wc * s.uv.row(s.faces(f, 2)));
+          col = s.texture->at(wa * ua + wb * ub + wc * uc);
           if (!front) col = mix(col, s.back, s.back_tint);
         }
         float light = flat_light;
@@ -349,7 +352,7 @@ Image draw_world(const WorldScene& scene, const Camera& camera, int width, int h
           Vec3 ns = wa * cn[0] + wb * cn[1] + wc * cn[2];
           const double l = ns.norm();
           ns = l > 0 && ns.dot(facing) > 0 ? Vec3(ns / l) : facing;
-          light = face_light(ns, view);
+          light = lights.at(ns);
         }
         if (shadowed) light *= shade_factor(wa * a + wb * b + wc * c);
         return Color((col * light).cwiseMin(1.0f));

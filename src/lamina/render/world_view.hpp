@@ -66,7 +66,6 @@ struct ShadowMap {
   double cell = 1.0;    ///< m per texel
   int nu = 0, nv = 0;
   std::vector<float> coverage;  ///< nu×nv, row by row along v
-  float strength = 0.6f;
   /// Coverage of the point `p`, projected along the light onto the plane (bilinear).
   float at(const Vec3& p) const;
 };
@@ -106,12 +105,16 @@ struct WorldStyle {
 Image draw_world(const WorldScene& scene, const Camera& camera, int width, int height,
                  const WorldStyle& style);
 
-/// The light a face with unit normal `n` (turned towards the viewer) receives: camera-fixed
-/// key and fill lights plus ambient, as a factor on its colour.
-float face_light(const Vec3& n, const View& view);
+/// The key and fill lights, fixed to the camera of `view` (unit directions towards them).
+struct CameraLights {
+  explicit CameraLights(const View& view);
+  Vec3 key, fill;
+  /// The light a surface with unit normal `n` (turned towards the viewer) receives from
+  /// them plus ambient, as a factor on its colour.
+  float at(const Vec3& n) const;
+};
 
-/// Lambert shading of a face with unit normal `n` (already turned towards the viewer)
-/// under the camera-fixed key and fill lights plus ambient.
-Color shade_face(const Color& base, const Vec3& n, const View& view);
+/// Lambert shading of a face with unit normal `n` (already turned towards the viewer).
+Color shade_face(const Color& base, const Vec3& n, const CameraLights& lights);
 
 }  // namespace lamina::render
