@@ -279,11 +279,66 @@ TEST(Amg, RelaxingSpringPairsTogetherSolvesTwoLayersInFarFewerIterations) {
   ASSERT_TRUE(g.pcg.converged && s.pcg.converged);
   std::printf("PCG iterations: %d with spring pairs relaxed together, %d node by node\n",
               g.pcg.iterations, s.pcg.iterations);
-  EXPECT_LT(3 * g.pcg.iterations, s.pcg.iterations);  // measured 63 against 426
+  EXPECT_LT(3 * g.pcg.iterations, s.pcg.iterations);  // measured 33 against 283
   // The same velocities, to the tolerance.
   const double scale = single.state.v.cwiseAbs().maxCoeff();
   ASSERT_GT(scale, 0.0);
   EXPECT_LT((grouped.state.v - single.state.v).cwiseAbs().maxCoeff(), 1e-5 * scale);
+}
+
+// Level 0's aggregation graph of a model: its membrane edges and its springs; the groups are
+// the springs' node pairs.
+void model_graph(const SheetModel& model, std::vector<std::pair<int, int>>& edges,
+                 std::vector<std::vector<int>>& groups) {
+  for (const auto& e : model.elements)
+    for (int i = 0; i < 3; ++i) edges.emplace_back(e.nodes[i], e.nodes[(i + 1) % 3]);
+  for (const Spring& sp : model.springs) {
+    edges.emplace_back(sp.a, sp.b);
+    groups.push_back({sp.a, sp.b});
+  }
+}
+
+TEST(Amg, AggregatingSpringPairsTogetherGivesTwoLayersTheCoarseLevelsOfOne) {
+  const SheetProblem two = two_layer_problem();
+  const SheetProblem one = sheet_problem(0.3, 30);
+  auto hierarchy = [](const SheetProblem& p, bool together) {
+    std::vector<std::pair<int, int>> edges;
+    std::vector<std::vector<int>> groups;
+    model_graph(p.model, edges, groups);
+    BlockMatrix A;
+    A.build_pattern(p.model.num_nodes(), edges);
+    AmgOptions o;
+    o.aggregate_groups = together;
+    Amg amg(o);
+    amg.setup_structure(A, edges, groups);
+    std::vector<int> sizes;
+    for (int l = 0; l < amg.num_levels(); ++l) sizes.push_back(amg.level_size(l));
+    return sizes;
+  };
+  const std::vector<int> single = hierarchy(one, true), paired = hierarchy(two, true),
+                         apart = hierarchy(two, false);
+  ASSERT_GE(single.size(), 3u);
+  ASSERT_EQ(paired[0], 2 * single[0]);
+  // Each vertex's two nodes are one unit, numbered as the one layer's nodes: the same
+  // aggregates, so every coarse level is the one layer's.
+  for (std::size_t l = 1; l < single.size() && l < paired.size(); ++l)
+    EXPECT_EQ(paired[l], single[l]) << "level " << l;
+  // Node by node, the first coarse level is larger (measured 221 aggregates against 121).
+  EXPECT_GT(apart[1], paired[1] + paired[1] / 2);
+
+  // And the solve: fewer iterations, the same velocities to the tolerance.
+  SheetProblem together = two, separate = two;
+  AmgOptions off;
+  off.aggregate_groups = false;
+  const StepReport t = step_with(together, PreconditionerKind::Amg, 1e-11);
+  const StepReport s = step_with(separate, PreconditionerKind::Amg, 1e-11, off);
+  ASSERT_TRUE(t.pcg.converged && s.pcg.converged);
+  std::printf("PCG iterations: %d with spring pairs aggregated together, %d apart\n",
+              t.pcg.iterations, s.pcg.iterations);
+  EXPECT_LT(t.pcg.iterations + t.pcg.iterations / 2, s.pcg.iterations);  // measured 33 against 63
+  const double scale = separate.state.v.cwiseAbs().maxCoeff();
+  ASSERT_GT(scale, 0.0);
+  EXPECT_LT((together.state.v - separate.state.v).cwiseAbs().maxCoeff(), 1e-5 * scale);
 }
 
 TEST(Amg, TheVCycleWithGroupsStaysSymmetricAndKeepsFixedNodesAtZero) {

@@ -152,7 +152,7 @@ void Amg::setup_structure(const BlockMatrix& A) {
 
 void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges,
                           const std::vector<std::vector<int>>& groups) {
-  setup_structure(A, edges);
+  setup_structure(A, edges, options_.aggregate_groups ? &groups : nullptr);
   if (!options_.relax_groups) return;
   const BlockMatrix& A0 = levels_[0].A;
   const int n = A0.block_rows();
@@ -240,6 +240,11 @@ void Amg::invert_groups() {
 }
 
 void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges) {
+  setup_structure(A, edges, nullptr);
+}
+
+void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges,
+                          const std::vector<std::vector<int>>* together) {
   group_nodes_.clear();
   group_blocks_.clear();
   group_inv_.clear();
@@ -279,7 +284,38 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
     const int per = levels_[l].per_super;
     const int n_graph = n / per;
     std::vector<int> graph_agg;
-    const int nc = aggregate_graph(make_graph(n_graph, graph_edges), graph_agg);
+    int nc = 0;
+    if (l == 0 && per == 1 && together != nullptr && !together->empty()) {
+      // Aggregate units instead of nodes: a group is one unit, every other node its own;
+      // units are numbered by their smallest node, so the greedy pass meets them in node order.
+      std::vector<int> unit(at(n_graph), -1);
+      int units = 0;
+      std::vector<int> group_of(at(n_graph), -1);
+      for (std::size_t g = 0; g < together->size(); ++g)
+        for (int i : (*together)[g])
+          if (i >= 0 && i < n_graph) group_of[at(i)] = static_cast<int>(g);
+      for (int i = 0; i < n_graph; ++i) {
+        if (unit[at(i)] >= 0) continue;
+        const int g = group_of[at(i)];
+        if (g < 0) {
+          unit[at(i)] = units++;
+          continue;
+        }
+        for (int j : (*together)[at(g)])
+          if (j >= 0 && j < n_graph) unit[at(j)] = units;
+        ++units;
+      }
+      std::vector<std::pair<int, int>> unit_edges;
+      unit_edges.reserve(graph_edges.size());
+      for (const auto& [u, v] : graph_edges)
+        if (unit[at(u)] != unit[at(v)]) unit_edges.emplace_back(unit[at(u)], unit[at(v)]);
+      std::vector<int> unit_agg;
+      nc = aggregate_graph(make_graph(units, std::move(unit_edges)), unit_agg);
+      graph_agg.resize(at(n_graph));
+      for (int i = 0; i < n_graph; ++i) graph_agg[at(i)] = unit_agg[at(unit[at(i)])];
+    } else {
+      nc = aggregate_graph(make_graph(n_graph, graph_edges), graph_agg);
+    }
     if (nc == 0 || nc * nb > (9 * n) / 10) break;
 
     Level& f = levels_[l];

@@ -57,6 +57,10 @@ struct AmgOptions {
   /// Relax the node groups given to setup_structure together on level 0 (false: node by
   /// node, as without groups).
   bool relax_groups = true;
+  /// Put each node group given to setup_structure into one level-0 aggregate, so the coarse
+  /// levels see one unknown per vertex however many layers share it (false: nodes aggregate
+  /// one by one, and the two layers' copies of a vertex often land in different aggregates).
+  bool aggregate_groups = true;
 };
 
 class Amg final : public Preconditioner {
@@ -100,6 +104,9 @@ class Amg final : public Preconditioner {
   const AmgOptions& options() const { return options_; }
 
  private:
+  /// The structure with `together` (or none): node groups that share a level-0 aggregate.
+  void setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges,
+                       const std::vector<std::vector<int>>* together);
   using Mat36 = Eigen::Matrix<double, 3, 6>;
   struct Level {
     int n = 0;          ///< block rows
