@@ -179,6 +179,11 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
       for (int q : m) group_blocks_[g].push_back(A0.find(p, q));
   }
   group_inv_.assign(group_nodes_.size(), Eigen::MatrixXd());
+  pair_.assign(group_nodes_.size(), {-1, -1, -1, -1});
+  pair_inv_.assign(36 * group_nodes_.size(), 0.0);
+  for (std::size_t g = 0; g < group_nodes_.size(); ++g)
+    if (group_nodes_[g].size() == 2)
+      pair_[g] = {group_nodes_[g][0], group_nodes_[g][1], group_blocks_[g][1], group_blocks_[g][2]};
   // Colour the units in order of their first node: no two coupled units share a colour.
   std::vector<int> color(at(n), -1);
   std::vector<int> seen;
@@ -235,7 +240,11 @@ void Amg::invert_groups() {
       inv.block(3 * p, 0, 3, 3 * k).setZero();
       inv.block(0, 3 * p, 3 * k, 3).setZero();
     }
-    group_inv_[g] = std::move(inv);
+    if (k == 2)
+      std::copy(inv.data(), inv.data() + 36,
+                pair_inv_.begin() + static_cast<std::ptrdiff_t>(36 * g));
+    else
+      group_inv_[g] = std::move(inv);
   });
 }
 
@@ -248,6 +257,8 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
   group_nodes_.clear();
   group_blocks_.clear();
   group_inv_.clear();
+  pair_.clear();
+  pair_inv_.clear();
   unit_colors_.clear();
   const int nb = options_.rotations ? 2 : 1;  // coarse block rows per aggregate
   levels_.clear();
@@ -803,11 +814,10 @@ void Amg::smooth_units(const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwar
         }
         // A group: b − Σ_{j outside} A_ij x_j for each member, then all members at once.
         const std::size_t g = at(-1 - unit);
-        const std::vector<int>& m = group_nodes_[g];
-        const int k = static_cast<int>(m.size());
-        if (k == 2) {  // two layers: fixed-size 6×6 arithmetic
-          const int i = m[0], j = m[1];
-          const int bij = group_blocks_[g][1], bji = group_blocks_[g][2];
+        const std::array<int, 4>& pair = pair_[g];
+        if (pair[0] >= 0) {  // two layers: flat arrays, fixed-size 6×6 arithmetic
+          const int i = pair[0], j = pair[1];
+          const int bij = pair[2], bji = pair[3];
           Eigen::Matrix<double, 6, 1> s2;
           s2.head<3>() = b.segment<3>(3 * i) - A.multiply_row(i, x) +
                          A.block(A.diagonal(i)) * x.segment<3>(3 * i);
@@ -816,11 +826,13 @@ void Amg::smooth_units(const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwar
           if (bij >= 0) s2.head<3>() += A.block(bij) * x.segment<3>(3 * j);
           if (bji >= 0) s2.tail<3>() += A.block(bji) * x.segment<3>(3 * i);
           const Eigen::Matrix<double, 6, 1> y2 =
-              Eigen::Map<const Eigen::Matrix<double, 6, 6>>(group_inv_[g].data()) * s2;
+              Eigen::Map<const Eigen::Matrix<double, 6, 6>>(pair_inv_.data() + 36 * g) * s2;
           if (!f.fixed[at(i)]) x.segment<3>(3 * i) = y2.head<3>();
           if (!f.fixed[at(j)]) x.segment<3>(3 * j) = y2.tail<3>();
           return;
         }
+        const std::vector<int>& m = group_nodes_[g];
+        const int k = static_cast<int>(m.size());
         Work s(3 * k), y(3 * k);
         for (int p = 0; p < k; ++p) {
           Vec3 sp = b.segment<3>(3 * m[at(p)]) - A.multiply_row(m[at(p)], x);

@@ -25,6 +25,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Dense>
+#include <array>
 #include <utility>
 #include <vector>
 
@@ -158,7 +159,11 @@ class Amg final : public Preconditioner {
   // the colours of the smoothing units, a unit being a node (≥ 0) or a group g (−1 − g).
   std::vector<std::vector<int>> group_nodes_;
   std::vector<std::vector<int>> group_blocks_;
-  std::vector<Eigen::MatrixXd> group_inv_;
+  std::vector<Eigen::MatrixXd> group_inv_;  ///< per group of more than two nodes
+  // Two-node groups (the two layers of a vertex), flat for the smoother: per group its nodes
+  // i, j and the blocks A_ij, A_ji (nodes −1 for larger groups), and 36 doubles of inverse.
+  std::vector<std::array<int, 4>> pair_;
+  std::vector<double> pair_inv_;
   std::vector<std::vector<int>> unit_colors_;
 
   AmgOptions options_;
