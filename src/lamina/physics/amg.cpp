@@ -818,13 +818,10 @@ void Amg::smooth_units(const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwar
         if (pair[0] >= 0) {  // two layers: flat arrays, fixed-size 6×6 arithmetic
           const int i = pair[0], j = pair[1];
           const int bij = pair[2], bji = pair[3];
+          // b − Σ A x over the rows' blocks outside the pair (its own four are in the inverse).
           Eigen::Matrix<double, 6, 1> s2;
-          s2.head<3>() = b.segment<3>(3 * i) - A.multiply_row(i, x) +
-                         A.block(A.diagonal(i)) * x.segment<3>(3 * i);
-          s2.tail<3>() = b.segment<3>(3 * j) - A.multiply_row(j, x) +
-                         A.block(A.diagonal(j)) * x.segment<3>(3 * j);
-          if (bij >= 0) s2.head<3>() += A.block(bij) * x.segment<3>(3 * j);
-          if (bji >= 0) s2.tail<3>() += A.block(bji) * x.segment<3>(3 * i);
+          s2.head<3>() = b.segment<3>(3 * i) - A.multiply_row_except(i, x, A.diagonal(i), bij);
+          s2.tail<3>() = b.segment<3>(3 * j) - A.multiply_row_except(j, x, A.diagonal(j), bji);
           const Eigen::Matrix<double, 6, 1> y2 =
               Eigen::Map<const Eigen::Matrix<double, 6, 6>>(pair_inv_.data() + 36 * g) * s2;
           if (!f.fixed[at(i)]) x.segment<3>(3 * i) = y2.head<3>();

@@ -47,6 +47,16 @@ Vec3 BlockMatrix::multiply_row(int i, const Eigen::VectorXd& x) const {
   return s;
 }
 
+Vec3 BlockMatrix::multiply_row_except(int i, const Eigen::VectorXd& x, int skip_a,
+                                      int skip_b) const {
+  Vec3 s = Vec3::Zero();
+  for (int k = row_start_[static_cast<std::size_t>(i)];
+       k < row_start_[static_cast<std::size_t>(i) + 1]; ++k)
+    if (k != skip_a && k != skip_b)
+      s += block(k) * x.segment<3>(3 * col_[static_cast<std::size_t>(k)]);
+  return s;
+}
+
 void BlockMatrix::multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
   y.resize(x.size());
   parallel_for(block_rows(), [&](std::ptrdiff_t i) {

@@ -35,6 +35,8 @@ class BlockMatrix {
   void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
   /// (A x) restricted to block row i.
   Vec3 multiply_row(int i, const Eigen::VectorXd& x) const;
+  /// Row i times x without the blocks of index `skip_a` and `skip_b` (−1 skips none).
+  Vec3 multiply_row_except(int i, const Eigen::VectorXd& x, int skip_a, int skip_b) const;
 
   const std::vector<int>& row_start() const { return row_start_; }
   const std::vector<int>& cols() const { return col_; }
