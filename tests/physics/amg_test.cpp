@@ -268,22 +268,28 @@ SheetProblem two_layer_problem() {
   return p;
 }
 
+/// One step of `p` with the default AMG and with `other`, to 1e-11: both converge, to the
+/// same velocities within the tolerance. Returns their reports (default first).
+std::pair<StepReport, StepReport> step_both(const SheetProblem& p, const AmgOptions& other) {
+  SheetProblem a = p, b = p;
+  const StepReport ra = step_with(a, PreconditionerKind::Amg, 1e-11);
+  const StepReport rb = step_with(b, PreconditionerKind::Amg, 1e-11, other);
+  EXPECT_TRUE(ra.pcg.converged && rb.pcg.converged);
+  const double scale = b.state.v.cwiseAbs().maxCoeff();
+  EXPECT_GT(scale, 0.0);
+  EXPECT_LT((a.state.v - b.state.v).cwiseAbs().maxCoeff(), 1e-5 * scale);
+  return {ra, rb};
+}
+
 TEST(Amg, RelaxingSpringPairsTogetherSolvesTwoLayersInFarFewerIterations) {
   const SheetProblem start = two_layer_problem();
   ASSERT_EQ(start.model.springs.size(), 31u * 31u);
-  SheetProblem grouped = start, single = start;
   AmgOptions off;
   off.relax_groups = false;
-  const StepReport g = step_with(grouped, PreconditionerKind::Amg, 1e-11);
-  const StepReport s = step_with(single, PreconditionerKind::Amg, 1e-11, off);
-  ASSERT_TRUE(g.pcg.converged && s.pcg.converged);
+  const auto [g, s] = step_both(start, off);
   std::printf("PCG iterations: %d with spring pairs relaxed together, %d node by node\n",
               g.pcg.iterations, s.pcg.iterations);
   EXPECT_LT(3 * g.pcg.iterations, s.pcg.iterations);  // measured 33 against 283
-  // The same velocities, to the tolerance.
-  const double scale = single.state.v.cwiseAbs().maxCoeff();
-  ASSERT_GT(scale, 0.0);
-  EXPECT_LT((grouped.state.v - single.state.v).cwiseAbs().maxCoeff(), 1e-5 * scale);
 }
 
 // Level 0's aggregation graph of a model: its membrane edges and its springs; the groups are
@@ -327,18 +333,12 @@ TEST(Amg, AggregatingSpringPairsTogetherGivesTwoLayersTheCoarseLevelsOfOne) {
   EXPECT_GT(apart[1], paired[1] + paired[1] / 2);
 
   // And the solve: fewer iterations, the same velocities to the tolerance.
-  SheetProblem together = two, separate = two;
   AmgOptions off;
   off.aggregate_groups = false;
-  const StepReport t = step_with(together, PreconditionerKind::Amg, 1e-11);
-  const StepReport s = step_with(separate, PreconditionerKind::Amg, 1e-11, off);
-  ASSERT_TRUE(t.pcg.converged && s.pcg.converged);
+  const auto [t, s] = step_both(two, off);
   std::printf("PCG iterations: %d with spring pairs aggregated together, %d apart\n",
               t.pcg.iterations, s.pcg.iterations);
   EXPECT_LT(t.pcg.iterations + t.pcg.iterations / 2, s.pcg.iterations);  // measured 33 against 63
-  const double scale = separate.state.v.cwiseAbs().maxCoeff();
-  ASSERT_GT(scale, 0.0);
-  EXPECT_LT((together.state.v - separate.state.v).cwiseAbs().maxCoeff(), 1e-5 * scale);
 }
 
 TEST(Amg, TheVCycleWithGroupsStaysSymmetricAndKeepsFixedNodesAtZero) {
