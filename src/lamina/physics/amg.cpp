@@ -152,12 +152,9 @@ void Amg::setup_structure(const BlockMatrix& A) {
 
 void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges,
                           const std::vector<std::vector<int>>& groups) {
-  setup_structure(A, edges, options_.aggregate_groups ? &groups : nullptr);
-  if (!options_.relax_groups) return;
-  const BlockMatrix& A0 = levels_[0].A;
-  const int n = A0.block_rows();
+  const int n = A.block_rows();
   std::vector<int> group_of(at(n), -1);
-  group_nodes_.clear();
+  std::vector<std::vector<int>> members;  // the groups, each increasing
   for (const std::vector<int>& g : groups) {
     if (g.size() < 2 || static_cast<int>(g.size()) > kMaxGroup)
       throw std::invalid_argument("Amg: a group has " + std::to_string(g.size()) +
@@ -168,10 +165,14 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
       if (i < 0 || i >= n || group_of[at(i)] >= 0)
         throw std::invalid_argument("Amg: group node " + std::to_string(i) +
                                     " is out of range or in two groups");
-      group_of[at(i)] = static_cast<int>(group_nodes_.size());
+      group_of[at(i)] = static_cast<int>(members.size());
     }
-    group_nodes_.push_back(std::move(nodes));
+    members.push_back(std::move(nodes));
   }
+  setup_structure(A, edges, options_.aggregate_groups && !members.empty() ? &group_of : nullptr);
+  if (!options_.relax_groups) return;
+  const BlockMatrix& A0 = levels_[0].A;
+  group_nodes_ = std::move(members);
   group_blocks_.assign(group_nodes_.size(), {});
   for (std::size_t g = 0; g < group_nodes_.size(); ++g) {
     const std::vector<int>& m = group_nodes_[g];
@@ -253,7 +254,7 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
 }
 
 void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges,
-                          const std::vector<std::vector<int>>* together) {
+                          const std::vector<int>* group_of) {
   group_nodes_.clear();
   group_blocks_.clear();
   group_inv_.clear();
@@ -296,25 +297,20 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
     const int n_graph = n / per;
     std::vector<int> graph_agg;
     int nc = 0;
-    if (l == 0 && per == 1 && together != nullptr && !together->empty()) {
+    if (l == 0 && per == 1 && group_of != nullptr) {
       // Aggregate units instead of nodes: a group is one unit, every other node its own;
       // units are numbered by their smallest node, so the greedy pass meets them in node order.
-      std::vector<int> unit(at(n_graph), -1);
+      std::vector<int> unit(at(n_graph)), group_unit;
       int units = 0;
-      std::vector<int> group_of(at(n_graph), -1);
-      for (std::size_t g = 0; g < together->size(); ++g)
-        for (int i : (*together)[g])
-          if (i >= 0 && i < n_graph) group_of[at(i)] = static_cast<int>(g);
       for (int i = 0; i < n_graph; ++i) {
-        if (unit[at(i)] >= 0) continue;
-        const int g = group_of[at(i)];
+        const int g = (*group_of)[at(i)];
         if (g < 0) {
           unit[at(i)] = units++;
           continue;
         }
-        for (int j : (*together)[at(g)])
-          if (j >= 0 && j < n_graph) unit[at(j)] = units;
-        ++units;
+        if (at(g) >= group_unit.size()) group_unit.resize(at(g) + 1, -1);
+        if (group_unit[at(g)] < 0) group_unit[at(g)] = units++;
+        unit[at(i)] = group_unit[at(g)];
       }
       std::vector<std::pair<int, int>> unit_edges;
       unit_edges.reserve(graph_edges.size());

@@ -105,9 +105,10 @@ class Amg final : public Preconditioner {
   const AmgOptions& options() const { return options_; }
 
  private:
-  /// The structure with `together` (or none): node groups that share a level-0 aggregate.
+  /// The structure; with `group_of` (|N|, each node's group or −1), a group's nodes share
+  /// one level-0 aggregate.
   void setup_structure(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges,
-                       const std::vector<std::vector<int>>* together);
+                       const std::vector<int>* group_of);
   using Mat36 = Eigen::Matrix<double, 3, 6>;
   struct Level {
     int n = 0;          ///< block rows
