@@ -203,5 +203,83 @@ TEST(StateTransfer, BrokenSpringsStayBrokenAndNewVerticesAmongThemStartBroken) {
   EXPECT_GT(new_left, 50) << "refinement inserted vertices among the broken springs";
 }
 
+TEST(StateTransfer, CoarseningKeepsSurvivorsBitForBitAndDelaminationAsItWas) {
+  const Scene scene = two_layer_scene();
+  Triangulation tri = square(2, 0.1);
+  RefineOptions fine;
+  fine.max_edge = 0.025;
+  tri.refine(fine);
+  Sheet before = build(scene, tri);
+  Points3 x, v;
+  fill_affine(before, x, v);
+  for (Spring& s : before.model.springs)
+    if (before.mesh.X(before.model.node_vertex[static_cast<std::size_t>(s.a)], 0) < 0.5)
+      s.alive = false;
+  // Remove every interior vertex none of whose neighbours is removed or on the outline (the
+  // triangulation skips neighbours itself; the list is independent so that all of it goes).
+  const MaterialMesh& m = before.mesh;
+  std::vector<char> outline(static_cast<std::size_t>(m.num_vertices()), 0), taken = outline;
+  for (const ConstrainedEdge& e : m.edges)
+    outline[static_cast<std::size_t>(e.va)] = outline[static_cast<std::size_t>(e.vb)] = 1;
+  std::vector<std::vector<int>> ring(static_cast<std::size_t>(m.num_vertices()));
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      for (int j = 1; j < 3; ++j)
+        ring[static_cast<std::size_t>(m.F(f, k))].push_back(m.F(f, (k + j) % 3));
+  std::vector<std::int64_t> removed;
+  for (int w = 0; w < m.num_vertices(); ++w) {
+    bool free = !outline[static_cast<std::size_t>(w)];
+    for (int u : ring[static_cast<std::size_t>(w)])
+      free = free && !outline[static_cast<std::size_t>(u)] && !taken[static_cast<std::size_t>(u)];
+    if (!free) continue;
+    taken[static_cast<std::size_t>(w)] = 1;
+    removed.push_back(m.vertex_id[static_cast<std::size_t>(w)]);
+  }
+  ASSERT_GT(removed.size(), 200u);
+  RefineOptions coarse;
+  coarse.max_edge = 0.1;
+  RefineOptions any_shape = coarse;  // every hole is small enough; refine mends the shapes
+  any_shape.shape_bound_b = 0.0;
+  ASSERT_EQ(tri.coarsen(removed, any_shape).removed, removed);
+  tri.refine(coarse);
+  const Sheet after = build(scene, tri);
+  ASSERT_LT(after.mesh.num_vertices(), m.num_vertices() - 150);
+  const TransferredState t =
+      transfer_state(SheetView{before.mesh, before.layers, before.model, x, v}, after.mesh,
+                     after.layers, after.model);
+  int copied = 0, interpolated = 0;
+  for (int n = 0; n < after.model.num_nodes(); ++n) {
+    const Vec2 p = after.mesh.X.row(after.model.node_vertex[static_cast<std::size_t>(n)]);
+    const int src = t.source_node[static_cast<std::size_t>(n)];
+    if (src >= 0) {
+      ++copied;
+      EXPECT_TRUE(t.x.row(n) == x.row(src) && t.v.row(n) == v.row(src)) << "node " << n;
+    } else {
+      ++interpolated;
+      const int layer = after.model.node_layer[static_cast<std::size_t>(n)];
+      EXPECT_LT((t.x.row(n).transpose() - affine_x(p, layer)).norm(), 1e-13) << "node " << n;
+    }
+  }
+  EXPECT_GT(copied, after.model.num_nodes() * 9 / 10);
+  EXPECT_EQ(copied + interpolated, after.model.num_nodes());
+  // The springs that were broken stay broken, the whole ones whole: delamination neither
+  // heals nor spreads when the mesh under it coarsens.
+  int left = 0, right = 0;
+  for (std::size_t k = 0; k < after.model.springs.size(); ++k) {
+    const Spring& s = after.model.springs[k];
+    const double u = after.mesh.X(after.model.node_vertex[static_cast<std::size_t>(s.a)], 0);
+    if (u < 0.49) {
+      ++left;
+      EXPECT_EQ(t.spring_alive[k], 0) << "spring at u = " << u;
+    }
+    if (u > 0.6) {
+      ++right;
+      EXPECT_EQ(t.spring_alive[k], 1) << "spring at u = " << u;
+    }
+  }
+  EXPECT_GT(left, 50);
+  EXPECT_GT(right, 50);
+}
+
 }  // namespace
 }  // namespace lamina

@@ -60,6 +60,7 @@ void expect_same(const CheckpointData& a, const CheckpointData& b) {
     EXPECT_TRUE(same_bits_matrix(p.b, q.b));
     EXPECT_EQ(p.mask, q.mask);
     EXPECT_TRUE(same_bits(p.snap, q.snap));
+    EXPECT_EQ(p.candidates, q.candidates);
   }
   EXPECT_TRUE(same_bits_matrix(a.mesh.X, b.mesh.X));
   EXPECT_TRUE(same_bits_matrix(a.mesh.F, b.mesh.F));
@@ -107,7 +108,10 @@ CheckpointData sample() {
   cut_all.a = Vec2(std::numeric_limits<double>::denorm_min(), 1.0 / 3.0);
   TopologyOp plain_refine;  // no sizing seeds
   plain_refine.max_edge = 0.02;
-  c.topology = {refine, cut, cut_all, plain_refine};
+  TopologyOp coarsen;
+  coarsen.kind = TopologyOp::Kind::Coarsen;
+  coarsen.candidates = {42, 17, std::int64_t{1} << 41};
+  c.topology = {refine, cut, cut_all, plain_refine, coarsen};
   c.mesh.X.resize(4, 2);
   c.mesh.X << 0, 0, 0.3, 0, 0.3, 0.2, 0, 0.2;
   c.mesh.F.resize(2, 3);
@@ -170,7 +174,7 @@ TEST(Checkpoint, EveryFieldSurvivesARoundTripBitForBit) {
   expect_same(c, d);
   // Encoding is a function of the state: the decoded copy writes the same bytes.
   EXPECT_EQ(encode_checkpoint(d), bytes);
-  // The layout of the header: magic, version 1, payload size, payload, FNV-1a of the payload.
+  // The layout of the header: magic, version 2, payload size, payload, FNV-1a of the payload.
   ASSERT_GT(bytes.size(), kHead + kTail);
   EXPECT_EQ(bytes.substr(0, 8), "LAMINACK");
   EXPECT_EQ(wrap(bytes.substr(kHead, bytes.size() - kHead - kTail)), bytes);
@@ -221,10 +225,10 @@ TEST(Checkpoint, AFlippedByteAnywhereIsRefused) {
 
 TEST(Checkpoint, AnotherFormatVersionIsRefusedByNumber) {
   const std::string bytes = encode_checkpoint(sample());
-  for (std::uint32_t version : {0u, 2u, 0x01000001u}) {
+  for (std::uint32_t version : {0u, 1u, 3u, 0x01000002u}) {
     std::string other = bytes;
     std::memcpy(&other[8], &version, sizeof version);
-    expect_refused(other, "format version " + std::to_string(version) + ", this lamina reads 1",
+    expect_refused(other, "format version " + std::to_string(version) + ", this lamina reads 2",
                    "version " + std::to_string(version));
   }
 }
@@ -243,8 +247,8 @@ TEST(Checkpoint, MalformedPayloadBehindAValidChecksumIsRefused) {
   expect_refused(encode_checkpoint(c), "unknown edge kind", "edge kind 3");
   c = sample();
   ASSERT_FALSE(c.topology.empty());
-  c.topology[0].kind = static_cast<TopologyOp::Kind>(3);
-  expect_refused(encode_checkpoint(c), "unknown topology change", "topology kind 3");
+  c.topology[0].kind = static_cast<TopologyOp::Kind>(4);
+  expect_refused(encode_checkpoint(c), "unknown topology change", "topology kind 4");
 }
 
 // A tiny two-layer scene with a notch and an obstacle, so that the checkpoint has springs,

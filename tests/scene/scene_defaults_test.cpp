@@ -52,6 +52,8 @@ TEST(SceneDefaults, MinimalSceneGetsSectionDefaults) {
   EXPECT_TRUE(s.sheet.notches.empty());
   EXPECT_EQ(s.sheet.placement.origin, Vec3::Zero());
   EXPECT_TRUE(s.mesh.adaptive);
+  EXPECT_FALSE(s.mesh.remesh);
+  EXPECT_TRUE(s.mesh.coarsen);
   EXPECT_DOUBLE_EQ(s.mesh.max_edge, 0.04);
   EXPECT_DOUBLE_EQ(s.mesh.min_edge, 0.01);
   EXPECT_DOUBLE_EQ(s.mesh.min_angle_deg, 20.7);

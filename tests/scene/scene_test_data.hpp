@@ -44,7 +44,8 @@ inline nlohmann::json full_scene_json(const std::filesystem::path& dir) {
                   "texture": {"image": "IMAGE", "size": [0.25, 0.5]}}],
       "layer_gap": 0.0001, "spring_stiffness": 1e4, "spring_break": 1.5, "spring_limit": [0.7, 1.3]
     },
-    "mesh": {"max_edge": 0.05, "min_edge": 0.005, "adaptive": false, "remesh": true, "refine_fraction": 0.8,
+    "mesh": {"max_edge": 0.05, "min_edge": 0.005, "adaptive": false, "remesh": true, "coarsen": false,
+             "refine_fraction": 0.8,
              "gradation": 0.3, "min_angle_deg": 25},
     "fracture": {"enabled": false, "relaxation": false, "min_vertex_distance": 0.002, "snap_fraction": 0.1,
                  "min_crack_angle_deg": 20, "max_cuts_per_frame": 50, "criterion": "force",

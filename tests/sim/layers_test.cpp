@@ -4,6 +4,8 @@
 // different edges and delaminate along the tear.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "sim_fixture.hpp"
 
 namespace lamina {
@@ -228,6 +230,50 @@ TEST(Layers, TheSameSheetPulledInPlaneBelowThresholdKeepsEverySpring) {
   // It was loaded: the handle pulls the sheet towards +x (measured 0.54 N).
   ASSERT_EQ(last.handle_forces.size(), 2u);
   EXPECT_GT(last.handle_forces[1].x(), 0.25);
+}
+
+// Delamination lasts: once every spring at a material vertex is broken, every spring there
+// stays broken, through the frame's cuts and through RE_MESH's refinement and coarsening.
+TEST(Layers, BrokenSpringsStayBrokenThroughCutsRefinementAndCoarsening) {
+  Scene scene = two_layer_tear("[0, 0, 0.09]");
+  scene.mesh.remesh = true;
+  scene.mesh.min_edge = 0.004;
+  scene.time.frames = 16;
+  Simulation sim(scene);
+  auto detached = [&sim] {
+    // Vertex ids whose springs are all broken, and those with a spring alive.
+    std::map<std::int64_t, bool> all_broken;
+    for (const Spring& sp : sim.model().springs) {
+      const std::int64_t id = sim.mesh().vertex_id[static_cast<std::size_t>(
+          sim.model().node_vertex[static_cast<std::size_t>(sp.a)])];
+      const auto it = all_broken.emplace(id, !sp.alive).first;
+      it->second = it->second && !sp.alive;
+    }
+    return all_broken;
+  };
+  int refined = 0, coarsened = 0, cuts = 0, kept = 0;
+  std::map<std::int64_t, bool> before = detached();
+  for (int f = 0; f < scene.time.frames; ++f) {
+    const FrameStats s = sim.advance_frame();
+    refined += s.refined;
+    coarsened += s.coarsened;
+    cuts += s.new_cuts;
+    const std::map<std::int64_t, bool> now = detached();
+    for (const auto& [id, broken] : before) {
+      const auto it = now.find(id);
+      if (!broken || it == now.end()) continue;
+      ++kept;
+      EXPECT_TRUE(it->second) << "frame " << f << ": vertex " << id << " re-attached";
+    }
+    before = now;
+  }
+  std::printf("refined %d, coarsened %d, cuts %d, detached vertices followed %d\n", refined,
+              coarsened, cuts, kept);
+  EXPECT_GT(refined, 50);
+  EXPECT_GT(coarsened, 10);
+  EXPECT_GT(cuts, 10);
+  // Measured: 750 vertices refined, 29 coarsened, 187 cuts, 4 865 checks.
+  EXPECT_GT(kept, 1000);  // vertex-frames that were detached and checked again
 }
 
 }  // namespace

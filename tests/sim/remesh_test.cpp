@@ -1,8 +1,11 @@
 // RE_MESH in a whole run (mesh.remesh): the notched plate refines around its crack tip as it
-// tears, every frame's refinement is in the topology log, and a run resumed from a checkpoint
-// replays it to the same bytes.
+// tears and coarsens again behind it, every frame's change is in the topology log, and a run
+// resumed from a checkpoint replays it to the same bytes.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
+
+#include <algorithm>
+#include <set>
 
 #include "lamina/scene/scene_io.hpp"
 #include "lamina/sim/simulation.hpp"
@@ -22,7 +25,7 @@ TEST(Remesh, NotchedPlateRefinesAtItsTipAndResumesToTheSameBytes) {
   const Scene scene = remeshed_plate(12);
   Points3 x1;
   MaterialMesh m1;
-  int refined = 0, cuts = 0, refining_frames = 0;
+  int refined = 0, coarsened = 0, cuts = 0, refining_frames = 0;
   {
     tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
     Simulation sim(scene);
@@ -31,10 +34,11 @@ TEST(Remesh, NotchedPlateRefinesAtItsTipAndResumesToTheSameBytes) {
       const int before = sim.mesh().num_vertices();
       const FrameStats s = sim.advance_frame();
       refined += s.refined;
+      coarsened += s.coarsened;
       refining_frames += s.refined > 0 ? 1 : 0;
       cuts += s.new_cuts;
-      // Cuts add their own vertices; what refinement adds is counted apart.
-      EXPECT_GE(sim.mesh().num_vertices(), before + s.refined);
+      // Cuts add their own vertices; what RE_MESH adds and removes is counted apart.
+      EXPECT_GE(sim.mesh().num_vertices(), before + s.refined - s.coarsened);
     }
     // A frame with nothing to refine logs no change: one Remesh op per refining frame.
     int logged = 0;
@@ -43,7 +47,7 @@ TEST(Remesh, NotchedPlateRefinesAtItsTipAndResumesToTheSameBytes) {
     EXPECT_EQ(logged, refining_frames);
     x1 = sim.state().x;
     m1 = sim.mesh();
-    EXPECT_GT(m1.num_vertices(), start + refined - 1);
+    EXPECT_GT(m1.num_vertices(), start + refined - coarsened - 1);
   }
   EXPECT_GT(refined, 20);
   EXPECT_GE(refining_frames, 3);
@@ -85,6 +89,68 @@ TEST(Remesh, IsOffByDefaultAndThenAddsNothing) {
   int refined = 0;
   for (int f = 0; f < 9; ++f) refined += sim.advance_frame().refined;
   EXPECT_EQ(refined, 0);
+}
+
+// The plate tears through in about 30 frames. Refinement follows the tip; once the crack has
+// crossed the plate nothing asks for min_edge any more and coarsening takes most of the
+// refinement back, without touching a vertex on a cut, the outline or a grip.
+TEST(Remesh, CoarseningTakesTheRefinementBackOnceTheTipHasPassedAndResumesToTheSameBytes) {
+  const Scene scene = remeshed_plate(38);
+  int peak = 0, coarsened = 0;
+  Points3 x1;
+  MaterialMesh m1;
+  CheckpointData ckpt;
+  {
+    Simulation sim(scene);
+    for (int f = 0; f < scene.time.frames; ++f) {
+      // What must survive this frame's RE_MESH: vertices on constraints and under grips.
+      std::set<std::int64_t> fixed;
+      const MaterialMesh& before = sim.mesh();
+      for (const ConstrainedEdge& e : before.edges)
+        for (int v : {e.va, e.vb}) fixed.insert(before.vertex_id[static_cast<std::size_t>(v)]);
+      for (const Handle& h : scene.handles)
+        for (int v = 0; v < before.num_vertices(); ++v)
+          if (h.region.contains(before.X.row(v)))
+            fixed.insert(before.vertex_id[static_cast<std::size_t>(v)]);
+      const FrameStats s = sim.advance_frame();
+      const std::set<std::int64_t> now(sim.mesh().vertex_id.begin(), sim.mesh().vertex_id.end());
+      for (std::int64_t id : fixed) EXPECT_EQ(now.count(id), 1u) << "frame " << f << " id " << id;
+      peak = std::max(peak, s.triangles);
+      coarsened += s.coarsened;
+      if (f + 1 == 31) ckpt = sim.checkpoint("h");
+    }
+    x1 = sim.state().x;
+    m1 = sim.mesh();
+  }
+  // Measured: a peak of about 6 100 triangles at frame 29, about 4 000 by frame 38.
+  EXPECT_GT(peak, 5000);
+  EXPECT_LT(m1.num_faces(), 0.75 * peak);
+  EXPECT_GT(coarsened, 1000);
+  int coarsen_ops = 0;
+  for (const TopologyOp& op : ckpt.topology) coarsen_ops += op.kind == TopologyOp::Kind::Coarsen;
+  EXPECT_GT(coarsen_ops, 10);
+  Simulation resumed(scene, ckpt);
+  for (int f = 31; f < scene.time.frames; ++f) resumed.advance_frame();
+  EXPECT_EQ(resumed.mesh().F, m1.F);
+  ASSERT_EQ(resumed.state().x.rows(), x1.rows());
+  EXPECT_TRUE(resumed.state().x == x1) << "the resumed run differs";
+}
+
+TEST(Remesh, WithoutCoarseningTheMeshOnlyGrows) {
+  Scene scene = remeshed_plate(20);
+  scene.mesh.coarsen = false;
+  Simulation sim(scene);
+  int last = sim.mesh().num_faces(), refined = 0;
+  for (int f = 0; f < scene.time.frames; ++f) {
+    const FrameStats s = sim.advance_frame();
+    EXPECT_EQ(s.coarsened, 0);
+    EXPECT_GE(s.triangles, last) << "frame " << f;
+    last = s.triangles;
+    refined += s.refined;
+  }
+  EXPECT_GT(refined, 100);
+  for (const TopologyOp& op : sim.checkpoint("h").topology)
+    EXPECT_NE(op.kind, TopologyOp::Kind::Coarsen);
 }
 
 }  // namespace

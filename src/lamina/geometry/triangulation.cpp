@@ -22,6 +22,7 @@
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 #include "lamina/core/error.hpp"
@@ -183,6 +184,21 @@ class SizingCriteria : public CGAL::Delaunay_mesh_size_criteria_2<Cdtp> {
   const SizingField* h_;
   double keep_below_;
 };
+
+/// Throws std::invalid_argument naming Triangulation::`who` for options refinement cannot use.
+void check_options(const RefineOptions& options, const std::string& who) {
+  const std::string where = "Triangulation::" + who + ": ";
+  if (!(options.max_edge > 0.0) || !std::isfinite(options.max_edge))
+    throw std::invalid_argument(where + "max_edge must be positive, got " +
+                                std::to_string(options.max_edge));
+  // Delaunay refinement terminates for b ≤ 0.125 (≈ 20.7°); above that it may run forever.
+  if (!(options.shape_bound_b >= 0.0 && options.shape_bound_b <= 0.125))
+    throw std::invalid_argument(where + "shape_bound_b must lie in [0, 0.125], got " +
+                                std::to_string(options.shape_bound_b));
+  if (!(options.keep_below >= 0.0) || !std::isfinite(options.keep_below))
+    throw std::invalid_argument(where + "keep_below must be ≥ 0, got " +
+                                std::to_string(options.keep_below));
+}
 
 /// A crossing of a new segment with an existing constrained sub-edge c–d.
 struct Crossing {
@@ -515,20 +531,10 @@ Triangulation& Triangulation::operator=(Triangulation&&) noexcept = default;
 int Triangulation::num_layers() const { return impl_->num_layers; }
 
 void Triangulation::refine(const RefineOptions& options, const SizingField& h) {
-  if (!(options.max_edge > 0.0) || !std::isfinite(options.max_edge))
-    throw std::invalid_argument("Triangulation::refine: max_edge must be positive, got " +
-                                std::to_string(options.max_edge));
-  // Delaunay refinement terminates for b ≤ 0.125 (≈ 20.7°); above that it may run forever.
-  if (!(options.shape_bound_b >= 0.0 && options.shape_bound_b <= 0.125))
-    throw std::invalid_argument(
-        "Triangulation::refine: shape_bound_b must lie in [0, 0.125], got " +
-        std::to_string(options.shape_bound_b));
+  check_options(options, "refine");
   Impl& m = *impl_;
   if (m.cdt.dimension() < 2) return;
   m.mark_domain();
-  if (!(options.keep_below >= 0.0) || !std::isfinite(options.keep_below))
-    throw std::invalid_argument("Triangulation::refine: keep_below must be ≥ 0, got " +
-                                std::to_string(options.keep_below));
   SizingCriteria criteria(options.shape_bound_b, options.max_edge, h ? &h : nullptr,
                           options.keep_below, m.cdt.geom_traits());
   // A new mesher every time: a mesher does not notice edits made to the triangulation since
@@ -589,6 +595,120 @@ std::vector<std::int64_t> Triangulation::insert_cut(const Vec2& a, const Vec2& b
   ids.reserve(chain.size());
   for (const VertexHandle& v : chain) ids.push_back(v->info().value);
   return ids;
+}
+
+namespace {
+
+/// Whether the face a, b, c meets what refinement asks under `options` and `h`: its longest
+/// edge within the size, and its smallest angle within the shape bound unless its shortest
+/// edge is below keep_below (SizingCriteria's rule).
+bool meets_refinement(const Point& pa, const Point& pb, const Point& pc,
+                      const RefineOptions& options, const SizingField& h) {
+  double l[3] = {CGAL::squared_distance(pb, pc), CGAL::squared_distance(pc, pa),
+                 CGAL::squared_distance(pa, pb)};
+  std::sort(l, l + 3);
+  double target = options.max_edge;
+  if (h) {
+    const Vec2 centroid((pa.x() + pb.x() + pc.x()) / 3.0, (pa.y() + pb.y() + pc.y()) / 3.0);
+    const double local = h(centroid);
+    if (!(local > 0.0) || !std::isfinite(local))
+      throw std::invalid_argument("Triangulation::coarsen: sizing field returned " +
+                                  std::to_string(local) + ", expected a positive length");
+    target = std::min(target, local);
+  }
+  if (l[2] > target * target) return false;
+  if (l[0] < options.keep_below * options.keep_below) return true;
+  const double twice_area = 2.0 * CGAL::area(pa, pb, pc);
+  return twice_area * twice_area / (l[2] * l[1]) >= options.shape_bound_b;
+}
+
+/// The stable ids of v's neighbours counter-clockwise, starting at the smallest.
+std::vector<std::int64_t> ring_ids(const Cdtp& cdt, VertexHandle v) {
+  std::vector<std::int64_t> ids;
+  auto c = cdt.incident_vertices(v);
+  const auto done = c;
+  do {
+    ids.push_back(cdt.is_infinite(c) ? -2 : c->info().value);
+  } while (++c != done);
+  std::rotate(ids.begin(), std::min_element(ids.begin(), ids.end()), ids.end());
+  return ids;
+}
+
+}  // namespace
+
+CoarsenResult Triangulation::coarsen(const std::vector<std::int64_t>& candidates,
+                                     const RefineOptions& options, const SizingField& h) {
+  check_options(options, "coarsen");
+  Impl& m = *impl_;
+  CoarsenResult result;
+  if (candidates.empty() || m.cdt.dimension() < 2) return result;
+  std::unordered_map<std::int64_t, VertexHandle> by_id;
+  by_id.reserve(static_cast<std::size_t>(m.cdt.number_of_vertices()));
+  for (auto v = m.cdt.finite_vertices_begin(); v != m.cdt.finite_vertices_end(); ++v)
+    by_id.emplace(v->info().value, v);
+  // All checked before the first removal, so a bad list leaves the triangulation as it was.
+  std::vector<VertexHandle> tried;
+  tried.reserve(candidates.size());
+  for (const std::int64_t id : candidates) {
+    const auto it = by_id.find(id);
+    if (it == by_id.end())
+      throw std::invalid_argument("Triangulation::coarsen: no vertex has id " + std::to_string(id) +
+                                  " (or it is listed twice)");
+    if (m.cdt.are_there_incident_constraints(it->second))
+      throw std::invalid_argument("Triangulation::coarsen: vertex " + std::to_string(id) +
+                                  " lies on a constraint");
+    tried.push_back(it->second);
+    by_id.erase(it);
+  }
+
+  std::unordered_set<VertexHandle, HandleHash> touched;  // neighbours of removed vertices
+  for (const VertexHandle& v : tried) {
+    if (touched.count(v) != 0) continue;
+    const Point p = v->point();
+    const std::int64_t id = v->info().value;
+    const std::vector<std::int64_t> ring_before = ring_ids(m.cdt, v);
+    // The hole's faces are the faces at the ring that are not there now.
+    std::vector<VertexHandle> ring;
+    std::unordered_set<FaceHandle, HandleHash> kept;
+    {
+      auto c = m.cdt.incident_vertices(v);
+      const auto done = c;
+      do ring.push_back(c);
+      while (++c != done);
+      for (const VertexHandle& u : ring) {
+        auto f = m.cdt.incident_faces(u);
+        const auto fdone = f;
+        do
+          if (!f->has_vertex(v)) kept.insert(f);
+        while (++f != fdone);
+      }
+    }
+    m.cdt.remove(v);
+    bool good = true;
+    for (const VertexHandle& u : ring) {
+      auto f = m.cdt.incident_faces(u);
+      const auto fdone = f;
+      do {
+        if (kept.count(f) != 0) continue;
+        good = good && !m.cdt.is_infinite(f) &&
+               meets_refinement(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point(),
+                                options, h);
+      } while (++f != fdone && good);
+      if (!good) break;
+    }
+    if (good) {
+      result.removed.push_back(id);
+      result.changed = true;
+      touched.insert(ring.begin(), ring.end());
+      continue;
+    }
+    const VertexHandle back = m.cdt.insert(p);
+    back->info().value = id;
+    if (ring_ids(m.cdt, back) != ring_before) result.changed = true;
+  }
+  // Faces made by the removals and the reinsertions carry no in-domain mark yet.
+  m.mark_domain();
+  return result;
 }
 
 MaterialMesh Triangulation::extract() const {

@@ -34,6 +34,13 @@ struct RefineOptions {
   double keep_below = 0.0;
 };
 
+struct CoarsenResult {
+  std::vector<std::int64_t> removed;  ///< stable ids, in removal order
+  /// The triangulation differs from before: a vertex was removed, or one put back came back
+  /// with other neighbours (points on a common circle have more than one Delaunay star).
+  bool changed = false;
+};
+
 class Triangulation {
  public:
   /// Inserts the outline, holes and notches as constraints. The mesh has no Steiner points
@@ -70,6 +77,17 @@ class Triangulation {
   /// or with bits beyond num_layers().
   std::vector<std::int64_t> insert_cut(const Vec2& a, const Vec2& b, std::uint32_t layer_mask,
                                        double snap_distance);
+
+  /// Coarsening: tries the vertices with these stable ids in order and removes each whose
+  /// hole, re-triangulated, meets what refine() would ask of it under the same options and
+  /// field (size, and the shape bound except for triangles finer than keep_below); a vertex
+  /// that would leave a worse hole is put back where it was. A vertex next to one removed
+  /// in this call is skipped, so every hole is a star of the mesh as it was. Other vertices
+  /// stay where they are, and a removed id is never given out again. Throws
+  /// std::invalid_argument, before changing anything, for an id that is not a vertex or is
+  /// repeated, or a vertex on a constraint (an outline, hole, notch or cut passes through it).
+  CoarsenResult coarsen(const std::vector<std::int64_t>& candidates, const RefineOptions& options,
+                        const SizingField& h = {});
 
   /// The current mesh: in-domain faces CCW, vertices that touch them, constrained edges with
   /// their marks. Vertex rows are ordered by stable id, faces canonically, so two

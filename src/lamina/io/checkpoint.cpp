@@ -131,6 +131,7 @@ std::string encode_checkpoint(const CheckpointData& c) {
     for (const Vec2& p : {op.a, op.b}) w.raw(p.data(), 2);
     w.pod(op.mask);
     w.pod(op.snap);
+    w.raw(op.candidates.data(), op.candidates.size());
   }
   put_points(w, c.mesh.X.data(), c.mesh.X.rows(), 2);
   w.pod<std::int64_t>(c.mesh.F.rows());
@@ -197,7 +198,7 @@ CheckpointData decode_checkpoint(const std::string& bytes, const std::string& wh
   for (std::uint64_t k = 0; k < ops; ++k) {
     TopologyOp op;
     const auto kind = r.pod<std::uint8_t>();
-    if (kind > static_cast<std::uint8_t>(TopologyOp::Kind::Remesh))
+    if (kind > static_cast<std::uint8_t>(TopologyOp::Kind::Coarsen))
       r.fail("unknown topology change");
     op.kind = static_cast<TopologyOp::Kind>(kind);
     op.max_edge = r.pod<double>();
@@ -213,6 +214,7 @@ CheckpointData decode_checkpoint(const std::string& bytes, const std::string& wh
     op.b = r.fixed<Vec2>();
     op.mask = r.pod<std::uint32_t>();
     op.snap = r.pod<double>();
+    op.candidates = r.raw<std::int64_t>();
     c.topology.push_back(std::move(op));
   }
   c.mesh.X = get_points<Points2>(r, 2);

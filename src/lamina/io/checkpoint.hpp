@@ -23,8 +23,9 @@ namespace lamina {
 /// them on the scene's domain rebuilds the triangulation exactly.
 struct TopologyOp {
   /// Refine meshes the sheet (the first mesh); Remesh is RE_MESH's refinement, which leaves
-  /// alone what is finer than half of sizing.h_min (RefineOptions::keep_below).
-  enum class Kind : std::uint8_t { Refine = 0, Cut = 1, Remesh = 2 };
+  /// alone what is finer than half of sizing.h_min (RefineOptions::keep_below); Coarsen
+  /// tries the `candidates` for removal under the same options (Triangulation::coarsen).
+  enum class Kind : std::uint8_t { Refine = 0, Cut = 1, Remesh = 2, Coarsen = 3 };
   Kind kind = Kind::Refine;
   double max_edge = 0.0;                    ///< Refine, Remesh
   double shape_bound_b = 0.0;               ///< Refine, Remesh
@@ -32,6 +33,7 @@ struct TopologyOp {
   Vec2 a = Vec2::Zero(), b = Vec2::Zero();  ///< Cut
   std::uint32_t mask = 0;                   ///< Cut: layers cut
   double snap = 0.0;                        ///< Cut
+  std::vector<std::int64_t> candidates;     ///< Coarsen: stable ids tried, in order
 };
 
 struct ObstacleCheckpoint {
@@ -54,7 +56,8 @@ struct CheckpointData {
   std::vector<ObstacleCheckpoint> obstacles;
 };
 
-constexpr std::uint32_t kCheckpointFormat = 1;
+/// Format 2 added TopologyOp::candidates (coarsening).
+constexpr std::uint32_t kCheckpointFormat = 2;
 
 std::string encode_checkpoint(const CheckpointData& c);
 /// Decodes bytes; throws Error(Io) naming `where` if the file is torn, corrupt or of another

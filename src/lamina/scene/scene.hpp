@@ -85,6 +85,8 @@ struct MeshOptions {
   /// RE_MESH every frame (docs/remeshing.md); off by default while refined crack tips
   /// crack at lower loads than coarse ones.
   bool remesh = false;
+  /// With remesh: also remove Steiner vertices where the field allows larger triangles again.
+  bool coarsen = true;
   double refine_fraction = 0.5;
   double gradation = 0.5;  ///< dh/ds: how fast the size grows away from a crack tip
   double min_angle_deg = 20.7;

@@ -328,6 +328,9 @@ SpecPtr<MeshOptions> mesh_spec() {
       field("remesh", &MeshOptions::remesh, boolean(), "",
             "refine at the start of every frame where cracks may start or grow (adaptive "
             "only; docs/remeshing.md)"),
+      field("coarsen", &MeshOptions::coarsen, boolean(), "",
+            "with remesh: remove refinement where the field allows larger triangles again "
+            "(false: the mesh only grows, as in the paper)"),
       field("refine_fraction", &MeshOptions::refine_fraction, number(between(0, 1, true, false)),
             "", "refine where the separation eigenvalue exceeds this fraction of toughness"),
       field("gradation", &MeshOptions::gradation, number(above(0)), "",

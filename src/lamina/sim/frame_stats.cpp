@@ -20,6 +20,7 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
   j["cuts"] = s.cuts;
   j["new_cuts"] = s.new_cuts;
   j["refined"] = s.refined;
+  j["coarsened"] = s.coarsened;
   j["relax_iterations"] = s.relax_iterations;
   j["fragments"] = s.fragments;
   j["springs_alive"] = s.springs_alive;

@@ -32,6 +32,7 @@ struct FrameStats {
   std::vector<int> cuts;           ///< cut edges per layer (cracks and notches)
   int new_cuts = 0;                ///< cracks inserted this frame (all layers)
   int refined = 0;                 ///< vertices RE_MESH added this frame
+  int coarsened = 0;               ///< vertices RE_MESH removed this frame
   int relax_iterations = 0;        ///< PCG iterations of the stress relaxations this frame
   std::vector<CutRecord> cut_log;  ///< this frame's cracks (not in stats.jsonl: log.txt)
   std::vector<int> fragments;      ///< connected pieces per layer

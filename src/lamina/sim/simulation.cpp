@@ -16,6 +16,7 @@
 #include "lamina/geometry/obj_reader.hpp"
 #include "lamina/mesh/mesh_edges.hpp"
 #include "lamina/physics/layer_order.hpp"
+#include "lamina/remesh/coarsen.hpp"
 #include "lamina/remesh/sizing.hpp"
 #include "lamina/scene/scene_io.hpp"
 #include "lamina/sim/keyframes.hpp"
@@ -154,14 +155,31 @@ Simulation::Simulation(Scene scene, const CheckpointData* from)
   if (from) restore(*from);
 }
 
+namespace {
+
+/// The refinement options of a Refine, Remesh or Coarsen op. RE_MESH's own (Remesh, Coarsen)
+/// leave alone what is finer than kKeepBelow · h_min.
+RefineOptions refine_options(const TopologyOp& op) {
+  RefineOptions ro;
+  ro.max_edge = op.max_edge;
+  ro.shape_bound_b = op.shape_bound_b;
+  if (op.kind != TopologyOp::Kind::Refine) ro.keep_below = kKeepBelow * op.sizing.h_min;
+  return ro;
+}
+
+}  // namespace
+
+CoarsenResult Simulation::coarsen(const TopologyOp& op) {
+  return triangulation_.coarsen(op.candidates, refine_options(op),
+                                [&h = op.sizing](const Vec2& p) { return h(p); });
+}
+
 std::vector<std::int64_t> Simulation::apply(const TopologyOp& op) {
   std::vector<std::int64_t> ids;
   if (op.kind == TopologyOp::Kind::Refine || op.kind == TopologyOp::Kind::Remesh) {
-    RefineOptions ro;
-    ro.max_edge = op.max_edge;
-    ro.shape_bound_b = op.shape_bound_b;
-    if (op.kind == TopologyOp::Kind::Remesh) ro.keep_below = kKeepBelow * op.sizing.h_min;
-    triangulation_.refine(ro, [&h = op.sizing](const Vec2& p) { return h(p); });
+    triangulation_.refine(refine_options(op), [&h = op.sizing](const Vec2& p) { return h(p); });
+  } else if (op.kind == TopologyOp::Kind::Coarsen) {
+    ids = coarsen(op).removed;
   } else {
     ids = triangulation_.insert_cut(op.a, op.b, op.mask, op.snap);
   }
@@ -251,6 +269,11 @@ std::vector<std::int64_t> Simulation::change_topology(const std::vector<Topology
     const std::vector<std::int64_t> got = apply(op);
     ids.insert(ids.end(), got.begin(), got.end());
   }
+  carry_state_over();
+  return ids;
+}
+
+void Simulation::carry_state_over() {
   // The sheet before the change, then the new one, then the state carried across.
   const MaterialMesh old_mesh = std::move(mesh_);
   const std::vector<LayerTopology> old_layers = std::move(layers_);
@@ -264,7 +287,6 @@ std::vector<std::int64_t> Simulation::change_topology(const std::vector<Topology
   for (std::size_t k = 0; k < model_.springs.size(); ++k)
     model_.springs[k].alive = moved.spring_alive[k] != 0;
   resolve_handles();
-  return ids;
 }
 
 std::vector<NodeFracture> Simulation::fracture_tests(int layer, const VertexFans& fans) const {
@@ -288,20 +310,49 @@ void Simulation::remesh(FrameStats& stats) {
     add_refinement_seeds(mesh_, layers_[static_cast<std::size_t>(l)], fracture_tests(l, fans),
                          crack_tips(mesh_, l), mo, kAheadEdges * mo.max_edge, seeds);
   }
-  if (seeds.empty()) return;
-  SizingSpec h = remesh_sizing(mo, std::move(seeds));
-  // Nothing to do where the mesh is already as fine as the field asks.
-  if (oversized_faces(mesh_, h, 0.0) == 0) return;
-  TopologyOp op;
-  op.kind = TopologyOp::Kind::Remesh;
-  op.max_edge = mo.max_edge;
+  // Without seeds the field is max_edge everywhere: nothing to refine, perhaps some to coarsen.
+  const SizingSpec h = remesh_sizing(mo, std::move(seeds));
   const double sin_min = std::sin(mo.min_angle_deg * M_PI / 180.0);
-  op.shape_bound_b = sin_min * sin_min;
-  op.sizing = std::move(h);
+  bool changed = false;
   const int before = mesh_.num_vertices();
-  change_topology({op});
+  if (mo.coarsen) {
+    // Vertices held by a handle stay, so that a grip keeps its nodes.
+    std::vector<char> held(static_cast<std::size_t>(mesh_.num_vertices()), 0);
+    for (int n = 0; n < model_.num_nodes(); ++n)
+      if (node_handle_[static_cast<std::size_t>(n)] >= 0)
+        held[static_cast<std::size_t>(model_.node_vertex[static_cast<std::size_t>(n)])] = 1;
+    TopologyOp op;
+    op.kind = TopologyOp::Kind::Coarsen;
+    op.max_edge = mo.max_edge;
+    op.shape_bound_b = sin_min * sin_min;
+    op.sizing = h;
+    op.candidates = coarsening_vertices(mesh_, h, held, affine_deviation(mesh_, layers_, state_.x),
+                                        CoarsenOptions{});
+    if (!op.candidates.empty()) {
+      // Applied here rather than by apply(): a try that removed nothing and put every vertex
+      // back as it was is not logged, so that quiet frames leave the log as it is.
+      const CoarsenResult r = coarsen(op);
+      stats.coarsened = static_cast<int>(r.removed.size());
+      if (r.changed) {
+        topology_log_.push_back(std::move(op));
+        changed = true;
+      }
+    }
+  }
+  // Refinement where the field asks for smaller triangles than the mesh has.
+  if (oversized_faces(mesh_, h, 0.0) > 0) {
+    TopologyOp op;
+    op.kind = TopologyOp::Kind::Remesh;
+    op.max_edge = mo.max_edge;
+    op.shape_bound_b = sin_min * sin_min;
+    op.sizing = h;
+    apply(op);
+    changed = true;
+  }
+  if (!changed) return;
+  carry_state_over();
   rebuild_solvers();
-  stats.refined = mesh_.num_vertices() - before;
+  stats.refined = mesh_.num_vertices() - (before - stats.coarsened);
   check_finite("remesh");
 }
 
@@ -770,6 +821,7 @@ FrameStats Simulation::advance_frame() {
   FrameStats m = measure();
   m.new_cuts = stats.new_cuts;
   m.refined = stats.refined;
+  m.coarsened = stats.coarsened;
   m.remesh_ms = stats.remesh_ms;
   m.relax_iterations = stats.relax_iterations;
   m.cut_log = std::move(stats.cut_log);

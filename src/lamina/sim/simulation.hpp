@@ -74,8 +74,11 @@ class Simulation {
 
  private:
   Simulation(Scene scene, const CheckpointData* from);
-  /// Applies a topology change to the triangulation and logs it; returns a cut's vertex ids.
+  /// Applies a topology change to the triangulation and logs it; returns a cut's vertex ids
+  /// or a coarsening's removed ones.
   std::vector<std::int64_t> apply(const TopologyOp& op);
+  /// A Coarsen op on the triangulation, without logging it.
+  CoarsenResult coarsen(const TopologyOp& op);
   /// Mesh, wedges, model and per-face fracture fields from the triangulation.
   void rebuild_sheet();
   /// The solve structures (integrator, limiter) for the current model.
@@ -83,14 +86,18 @@ class Simulation {
   /// Applies `ops` and carries the state over to the new sheet (fracture/state_transfer).
   /// Returns the vertex ids of the cuts among them.
   std::vector<std::int64_t> change_topology(const std::vector<TopologyOp>& ops);
+  /// Rebuilds the sheet from the triangulation and carries the state over from the sheet
+  /// before (fracture/state_transfer).
+  void carry_state_over();
   /// Algorithm 1's cut loop: the strongest node over threshold cracks, its cut is relaxed,
   /// until none is left or the frame's cap is reached; then the mesh is refined back to
   /// quality and strain-limited once more.
   void fracture(FrameStats& stats);
   /// RE_MESH at the start of a frame: refines the triangulation where the sizing field of
-  /// the crack tips and the nodes nearing their threshold asks for smaller triangles, and
-  /// carries the state over (remesh/sizing.hpp). Frames with nothing to refine cost one
-  /// evaluation of the fracture tests.
+  /// the crack tips and the nodes nearing their threshold asks for smaller triangles, with
+  /// mesh.coarsen removes refinement the field no longer asks for (remesh/coarsen.hpp), and
+  /// carries the state over. Frames with nothing to change cost one evaluation of the
+  /// fracture tests and one pass over the vertices.
   void remesh(FrameStats& stats);
   /// The fracture test of every node of `layer` in the current state (separation tensors
   /// from its stress, its fields and its criterion); `fans` is of mesh_.
