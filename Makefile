@@ -38,8 +38,11 @@ check: deps
 	@cmake --build --preset debug -j $(JOBS) --target $(CHECK_TARGETS)
 	ctest --preset debug -j $(JOBS) --timeout 600 $(CHECK_FILTER)
 
+# The benchmarks, then the Figure 3/4 comparison (an adaptive and a dense run of
+# scenes/refinement_comparison.json, about 10 min; out/refinement_comparison/figure4.png).
 bench: build
 	$(BUILD)/bench/lamina_bench
+	scripts/refinement-comparison --threads $(JOBS)
 
 # Run the paper's examples and write docs/gallery/ (stills, time plots) and docs/results.md;
 # videos and run folders go to out/gallery/. About 15 min on this 2-core machine.

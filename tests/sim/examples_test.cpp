@@ -85,5 +85,63 @@ TEST(Examples, TheTwoLayerPaperTearsInBothLayersAndDelaminates) {
   EXPECT_LE(last.fragments[1], 6);
 }
 
+// scenes/refinement_comparison.json (paper Figure 3): a 1 m plate of about 2 K triangles with
+// a notch, pulled apart; RE_MESH refines ahead of the crack as it runs. Its first 34 frames,
+// and the size of its dense baseline.
+TEST(Examples, TheRefinementComparisonRefinesAlongItsCrackAndItsBaselineIsDense) {
+  const Scene scene =
+      load_scene(test::source_dir() / "scenes" / "refinement_comparison.json", {"time.frames=34"});
+  EXPECT_TRUE(scene.mesh.remesh);
+  EXPECT_TRUE(scene.mesh.coarsen);
+  Simulation sim(scene);
+  const int start = sim.mesh().num_faces();
+  int refined = 0, coarsened = 0;
+  FrameStats last;
+  for (int f = 0; f < scene.time.frames; ++f) {
+    last = sim.advance_frame();
+    refined += last.refined;
+    coarsened += last.coarsened;
+    ASSERT_TRUE(sim.state().x.allFinite()) << "frame " << last.frame;
+  }
+  // The crack's fine triangles lie along it: the faces at min_edge (or finer) are within
+  // 0.12 m of a cut.
+  const MaterialMesh& m = sim.mesh();
+  std::vector<Vec2> crack;
+  for (const ConstrainedEdge& e : m.edges)
+    if (e.kind != EdgeKind::Boundary)
+      crack.push_back(0.5 * (m.X.row(e.va) + m.X.row(e.vb)).transpose());
+  int fine = 0, fine_far = 0;
+  for (int f = 0; f < m.num_faces(); ++f) {
+    double longest = 0.0;
+    for (int k = 0; k < 3; ++k)
+      longest = std::max(longest, (m.X.row(m.F(f, k)) - m.X.row(m.F(f, (k + 1) % 3))).norm());
+    if (longest > 1.5 * scene.mesh.min_edge) continue;
+    ++fine;
+    const Vec2 c = (m.X.row(m.F(f, 0)) + m.X.row(m.F(f, 1)) + m.X.row(m.F(f, 2))).transpose() / 3.0;
+    double nearest = 1e9;
+    for (const Vec2& p : crack) nearest = std::min(nearest, (p - c).norm());
+    fine_far += nearest > 0.12;
+  }
+  std::printf(
+      "refinement comparison: %d triangles at the start, %d after %d frames; %d refined, %d "
+      "coarsened; cuts %d, %d pieces; %d faces at min_edge, %d far from the crack\n",
+      start, last.triangles, last.frame, refined, coarsened, last.cuts[0], last.fragments[0], fine,
+      fine_far);
+  // About the paper's 2 K triangles at the start (measured 2 150).
+  EXPECT_GT(start, 1800);
+  EXPECT_LT(start, 2500);
+  EXPECT_GT(last.cuts[0], 40);  // the notch is 10 edges
+  EXPECT_GT(refined, 200);
+  EXPECT_GT(coarsened, 20);
+  EXPECT_GT(fine, 300);
+  EXPECT_EQ(fine_far, 0);
+  // The dense baseline: uniform at min_edge, about the paper's 50 K triangles.
+  const Scene dense = load_scene(test::source_dir() / "scenes" / "refinement_comparison.json",
+                                 {"mesh.adaptive=false"});
+  const int dense_triangles = Simulation(dense).mesh().num_faces();
+  EXPECT_GT(dense_triangles, 45000);
+  EXPECT_LT(dense_triangles, 55000);
+}
+
 }  // namespace
 }  // namespace lamina

@@ -270,9 +270,11 @@ TEST(Layers, BrokenSpringsStayBrokenThroughCutsRefinementAndCoarsening) {
   std::printf("refined %d, coarsened %d, cuts %d, detached vertices followed %d\n", refined,
               coarsened, cuts, kept);
   EXPECT_GT(refined, 50);
-  EXPECT_GT(coarsened, 10);
+  EXPECT_GT(coarsened, 5);
   EXPECT_GT(cuts, 10);
-  // Measured: 750 vertices refined, 29 coarsened, 187 cuts, 4 865 checks.
+  // Measured: 913 vertices refined, 11 coarsened, 262 cuts, 5 758 checks. The small sheet
+  // stays loaded, so little of its refinement can go; tests/fracture/state_transfer_test.cpp
+  // coarsens a delaminated sheet wholesale.
   EXPECT_GT(kept, 1000);  // vertex-frames that were detached and checked again
 }
 

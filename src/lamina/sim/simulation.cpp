@@ -42,6 +42,10 @@ constexpr double kConflictSlack = 1e-3;
 constexpr double kKeepBelow = 0.5;
 /// RE_MESH refines ahead of a tip or a candidate node along its crack by this many max_edge.
 constexpr double kAheadEdges = 1.0;
+/// Coarsening keeps the detail of nodes down to this fraction of refine_fraction: a node whose
+/// ratio wavers around refine_fraction from frame to frame does not have its refinement
+/// removed and made again each time.
+constexpr double kCoarsenHysteresis = 0.5;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -304,11 +308,18 @@ void Simulation::remesh(FrameStats& stats) {
   const int num_layers = static_cast<int>(layers_.size());
   // Seeds: every layer's crack tips and the nodes nearing their threshold, with the segments
   // ahead of them along their cracks.
-  std::vector<Vec2> seeds;
+  std::vector<Vec2> seeds, keep_seeds;
+  MeshOptions keep_options = mo;  // what coarsening must leave fine
+  keep_options.refine_fraction = kCoarsenHysteresis * mo.refine_fraction;
   const VertexFans fans(mesh_, num_layers);
   for (int l = 0; l < num_layers; ++l) {
-    add_refinement_seeds(mesh_, layers_[static_cast<std::size_t>(l)], fracture_tests(l, fans),
-                         crack_tips(mesh_, l), mo, kAheadEdges * mo.max_edge, seeds);
+    const auto lu = static_cast<std::size_t>(l);
+    const std::vector<NodeFracture> tests = fracture_tests(l, fans);
+    const std::vector<char> tips = crack_tips(mesh_, l);
+    add_refinement_seeds(mesh_, layers_[lu], tests, tips, mo, kAheadEdges * mo.max_edge, seeds);
+    if (mo.coarsen)
+      add_refinement_seeds(mesh_, layers_[lu], tests, tips, keep_options,
+                           kAheadEdges * mo.max_edge, keep_seeds);
   }
   // Without seeds the field is max_edge everywhere: nothing to refine, perhaps some to coarsen.
   const SizingSpec h = remesh_sizing(mo, std::move(seeds));
@@ -325,8 +336,9 @@ void Simulation::remesh(FrameStats& stats) {
     op.kind = TopologyOp::Kind::Coarsen;
     op.max_edge = mo.max_edge;
     op.shape_bound_b = sin_min * sin_min;
-    op.sizing = h;
-    op.candidates = coarsening_vertices(mesh_, h, held, affine_deviation(mesh_, layers_, state_.x),
+    op.sizing = remesh_sizing(mo, std::move(keep_seeds));
+    op.candidates = coarsening_vertices(mesh_, op.sizing, held,
+                                        affine_deviation(mesh_, layers_, state_.x),
                                         CoarsenOptions{});
     if (!op.candidates.empty()) {
       // Applied here rather than by apply(): a try that removed nothing and put every vertex
