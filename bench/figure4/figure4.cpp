@@ -9,8 +9,8 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <stdexcept>
 #include <string>

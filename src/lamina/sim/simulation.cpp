@@ -318,8 +318,8 @@ void Simulation::remesh(FrameStats& stats) {
     const std::vector<char> tips = crack_tips(mesh_, l);
     add_refinement_seeds(mesh_, layers_[lu], tests, tips, mo, kAheadEdges * mo.max_edge, seeds);
     if (mo.coarsen)
-      add_refinement_seeds(mesh_, layers_[lu], tests, tips, keep_options,
-                           kAheadEdges * mo.max_edge, keep_seeds);
+      add_refinement_seeds(mesh_, layers_[lu], tests, tips, keep_options, kAheadEdges * mo.max_edge,
+                           keep_seeds);
   }
   // Without seeds the field is max_edge everywhere: nothing to refine, perhaps some to coarsen.
   const SizingSpec h = remesh_sizing(mo, std::move(seeds));
@@ -337,9 +337,8 @@ void Simulation::remesh(FrameStats& stats) {
     op.max_edge = mo.max_edge;
     op.shape_bound_b = sin_min * sin_min;
     op.sizing = remesh_sizing(mo, std::move(keep_seeds));
-    op.candidates = coarsening_vertices(mesh_, op.sizing, held,
-                                        affine_deviation(mesh_, layers_, state_.x),
-                                        CoarsenOptions{});
+    op.candidates = coarsening_vertices(
+        mesh_, op.sizing, held, affine_deviation(mesh_, layers_, state_.x), CoarsenOptions{});
     if (!op.candidates.empty()) {
       // Applied here rather than by apply(): a try that removed nothing and put every vertex
       // back as it was is not logged, so that quiet frames leave the log as it is.
