@@ -39,13 +39,14 @@ check: deps
 	ctest --preset debug -j $(JOBS) --timeout 600 $(CHECK_FILTER)
 
 # The benchmarks, then the Figure 3/4 comparison (an adaptive and a dense run of
-# scenes/refinement_comparison.json, about 10 min; out/refinement_comparison/figure4.png).
+# scenes/refinement_comparison.json, about 11 min; out/refinement_comparison/figure4.png).
 bench: build
 	$(BUILD)/bench/lamina_bench
 	scripts/refinement-comparison --threads $(JOBS)
 
 # Run the paper's examples and write docs/gallery/ (stills, time plots) and docs/results.md;
-# videos and run folders go to out/gallery/. About 15 min on this 2-core machine.
+# videos and run folders go to out/gallery/. About 14 min on this 2-core machine, 11 of them
+# the refinement comparison.
 gallery: build
 	scripts/gallery --threads $(JOBS)
 

@@ -350,7 +350,9 @@ void Simulation::remesh(FrameStats& stats) {
       }
     }
   }
-  // Refinement where the field asks for smaller triangles than the mesh has.
+  // Refinement where the field asks for smaller triangles than the mesh has. mesh_ is still
+  // the mesh before any coarsening, which is enough: coarsening's seeds include refinement's,
+  // so its field is nowhere larger than h, and every hole it left already meets h.
   if (oversized_faces(mesh_, h, 0.0) > 0) {
     TopologyOp op;
     op.kind = TopologyOp::Kind::Remesh;
