@@ -5,6 +5,8 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <set>
 
 #include "lamina/scene/scene_io.hpp"
@@ -152,6 +154,70 @@ TEST(Remesh, WithoutCoarseningTheMeshOnlyGrows) {
   EXPECT_GT(refined, 100);
   for (const TopologyOp& op : sim.checkpoint("h").topology)
     EXPECT_NE(op.kind, TopologyOp::Kind::Coarsen);
+}
+
+// The cut segments (kind Cut) of a mesh that lie within x ≤ x_max.
+std::vector<std::array<Vec2, 2>> crack_segments(const MaterialMesh& m, double x_max) {
+  std::vector<std::array<Vec2, 2>> out;
+  for (const ConstrainedEdge& e : m.edges) {
+    if (e.kind != EdgeKind::Cut) continue;
+    const Vec2 a = m.X.row(e.va), b = m.X.row(e.vb);
+    if (std::max(a.x(), b.x()) <= x_max) out.push_back({a, b});
+  }
+  return out;
+}
+
+// The largest distance from a point of `from` (sampled every 0.5 mm) to the segments of `to`.
+double directed_hausdorff(const std::vector<std::array<Vec2, 2>>& from,
+                          const std::vector<std::array<Vec2, 2>>& to) {
+  double worst = 0.0;
+  for (const auto& [a, b] : from) {
+    const int n = std::max(1, static_cast<int>((b - a).norm() / 5e-4));
+    for (int i = 0; i <= n; ++i) {
+      const Vec2 p = a + (b - a) * (static_cast<double>(i) / n);
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& [c, d] : to) {
+        const double t = std::clamp((p - c).dot(d - c) / (d - c).squaredNorm(), 0.0, 1.0);
+        nearest = std::min(nearest, (p - (c + t * (d - c))).norm());
+      }
+      worst = std::max(worst, nearest);
+    }
+  }
+  return worst;
+}
+
+// The same notched plate torn with RE_MESH (2 K triangles, refined to min_edge 6 mm around
+// the tip) and densely (22 K triangles at 6 mm everywhere): the cracks follow the same path.
+// Compared where both have run, up to x = 0.25 m (the notch ends at 0.08), after 26 frames.
+// Measured: 9.0 mm there; over the whole plate, once both have crossed it, 11.9 mm (and
+// 36 mm for the plate without RE_MESH, whose crack misses the dense one's branches).
+TEST(Remesh, TheNotchedPlateCracksAlongTheDensePathWithinTwoMinEdges) {
+  Scene adaptive = remeshed_plate(26);
+  Scene dense = adaptive;
+  dense.mesh.adaptive = false;
+  double reach[2] = {0.0, 0.0};
+  std::vector<std::array<Vec2, 2>> cracks[2];
+  int triangles[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    Simulation sim(k == 0 ? adaptive : dense);
+    triangles[k] = sim.mesh().num_faces();
+    for (int f = 0; f < adaptive.time.frames; ++f) sim.advance_frame();
+    for (const auto& s : crack_segments(sim.mesh(), 1.0))
+      reach[k] = std::max({reach[k], s[0].x(), s[1].x()});
+    cracks[k] = crack_segments(sim.mesh(), 0.25);
+  }
+  const double h =
+      std::max(directed_hausdorff(cracks[0], cracks[1]), directed_hausdorff(cracks[1], cracks[0]));
+  std::printf(
+      "adaptive %d / dense %d triangles at the start; cracks reach x = %.3f / %.3f m; "
+      "Hausdorff distance up to x = 0.25 m: %.4f m\n",
+      triangles[0], triangles[1], reach[0], reach[1], h);
+  EXPECT_LT(triangles[0] * 8, triangles[1]);
+  EXPECT_GT(reach[0], 0.26);  // both cracks have run past the compared stretch
+  EXPECT_GT(reach[1], 0.26);
+  EXPECT_GT(cracks[0].size(), 30u);
+  EXPECT_GT(cracks[1].size(), 30u);
+  EXPECT_LT(h, 2.0 * adaptive.mesh.min_edge);
 }
 
 }  // namespace
