@@ -65,23 +65,14 @@ Triangulation square(int layers, double edge) {
   return tri;
 }
 
-TEST(StateTransfer, CutAndRefineReproduceAnAffineFieldAndKeepOldNodesBitForBit) {
-  const Scene scene = two_layer_scene();
-  Triangulation tri = square(2, 0.1);
-  const Sheet before = build(scene, tri);
-  Points3 x, v;
-  fill_affine(before, x, v);
-  // A crack through the middle of layer 0 that ends off every vertex, then refinement.
-  tri.insert_cut(Vec2(0.23, 0.41), Vec2(0.71, 0.58), 1u, 1e-3);
-  RefineOptions ro;
-  ro.max_edge = 0.05;
-  tri.refine(ro);
-  const Sheet after = build(scene, tri);
-  ASSERT_GT(after.mesh.num_vertices(), before.mesh.num_vertices() + 50);
-  const TransferredState t =
-      transfer_state(SheetView{before.mesh, before.layers, before.model, x, v}, after.mesh,
-                     after.layers, after.model);
-  int copied = 0, interpolated = 0;
+// Carries the affine state of `before` over to `after` and checks it node by node: a node
+// copied from an old one has its state bit for bit and its layer, an interpolated one the
+// affine field to 1e-13. Returns the transfer and counts both kinds.
+TransferredState transfer_affine(const Sheet& before, const Sheet& after, const Points3& x,
+                                 const Points3& v, int& copied, int& interpolated) {
+  TransferredState t = transfer_state(SheetView{before.mesh, before.layers, before.model, x, v},
+                                      after.mesh, after.layers, after.model);
+  copied = interpolated = 0;
   for (int n = 0; n < after.model.num_nodes(); ++n) {
     const Vec2 p = after.mesh.X.row(after.model.node_vertex[static_cast<std::size_t>(n)]);
     const int src = t.source_node[static_cast<std::size_t>(n)];
@@ -97,6 +88,24 @@ TEST(StateTransfer, CutAndRefineReproduceAnAffineFieldAndKeepOldNodesBitForBit) 
       EXPECT_LT((t.v.row(n).transpose() - affine_v(p)).norm(), 1e-13) << "node " << n;
     }
   }
+  return t;
+}
+
+TEST(StateTransfer, CutAndRefineReproduceAnAffineFieldAndKeepOldNodesBitForBit) {
+  const Scene scene = two_layer_scene();
+  Triangulation tri = square(2, 0.1);
+  const Sheet before = build(scene, tri);
+  Points3 x, v;
+  fill_affine(before, x, v);
+  // A crack through the middle of layer 0 that ends off every vertex, then refinement.
+  tri.insert_cut(Vec2(0.23, 0.41), Vec2(0.71, 0.58), 1u, 1e-3);
+  RefineOptions ro;
+  ro.max_edge = 0.05;
+  tri.refine(ro);
+  const Sheet after = build(scene, tri);
+  ASSERT_GT(after.mesh.num_vertices(), before.mesh.num_vertices() + 50);
+  int copied = 0, interpolated = 0;
+  const TransferredState t = transfer_affine(before, after, x, v, copied, interpolated);
   EXPECT_GT(copied, before.model.num_nodes() - 1);
   EXPECT_GT(interpolated, 100);
   // Old vertices keep exactly the positions they had.
@@ -198,7 +207,9 @@ TEST(StateTransfer, BrokenSpringsStayBrokenAndNewVerticesAmongThemStartBroken) {
       EXPECT_EQ(t.spring_alive[k], 0) << "spring at u = " << u;
       new_left += t.source_node[static_cast<std::size_t>(s.a)] < 0 ? 1 : 0;
     }
-    if (u > 0.62) EXPECT_EQ(t.spring_alive[k], 1) << "spring at u = " << u;
+    if (u > 0.62) {
+      EXPECT_EQ(t.spring_alive[k], 1) << "spring at u = " << u;
+    }
   }
   EXPECT_GT(new_left, 50) << "refinement inserted vertices among the broken springs";
 }
@@ -244,22 +255,8 @@ TEST(StateTransfer, CoarseningKeepsSurvivorsBitForBitAndDelaminationAsItWas) {
   tri.refine(coarse);
   const Sheet after = build(scene, tri);
   ASSERT_LT(after.mesh.num_vertices(), m.num_vertices() - 150);
-  const TransferredState t =
-      transfer_state(SheetView{before.mesh, before.layers, before.model, x, v}, after.mesh,
-                     after.layers, after.model);
   int copied = 0, interpolated = 0;
-  for (int n = 0; n < after.model.num_nodes(); ++n) {
-    const Vec2 p = after.mesh.X.row(after.model.node_vertex[static_cast<std::size_t>(n)]);
-    const int src = t.source_node[static_cast<std::size_t>(n)];
-    if (src >= 0) {
-      ++copied;
-      EXPECT_TRUE(t.x.row(n) == x.row(src) && t.v.row(n) == v.row(src)) << "node " << n;
-    } else {
-      ++interpolated;
-      const int layer = after.model.node_layer[static_cast<std::size_t>(n)];
-      EXPECT_LT((t.x.row(n).transpose() - affine_x(p, layer)).norm(), 1e-13) << "node " << n;
-    }
-  }
+  const TransferredState t = transfer_affine(before, after, x, v, copied, interpolated);
   EXPECT_GT(copied, after.model.num_nodes() * 9 / 10);
   EXPECT_EQ(copied + interpolated, after.model.num_nodes());
   // The springs that were broken stay broken, the whole ones whole: delamination neither
