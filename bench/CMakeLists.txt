@@ -10,3 +10,4 @@ endif()
 # (scripts/refinement-comparison runs both and calls it).
 add_executable(lamina_figure4 ${CMAKE_CURRENT_SOURCE_DIR}/figure4/figure4.cpp)
 target_link_libraries(lamina_figure4 PRIVATE lamina)
+target_include_directories(lamina_figure4 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

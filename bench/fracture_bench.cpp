@@ -9,6 +9,7 @@
 
 #include "lamina/scene/scene_io.hpp"
 #include "lamina/sim/simulation.hpp"
+#include "median.hpp"
 
 #ifndef LAMINA_SOURCE_DIR
 #define LAMINA_SOURCE_DIR "."
@@ -17,11 +18,7 @@
 namespace lamina {
 namespace {
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using bench::median;
 
 void BM_FoilTear(benchmark::State& st) {
   const int frames = static_cast<int>(st.range(0));

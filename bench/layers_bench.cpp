@@ -10,6 +10,7 @@
 
 #include "lamina/scene/scene_io.hpp"
 #include "lamina/sim/simulation.hpp"
+#include "median.hpp"
 
 #ifndef LAMINA_SOURCE_DIR
 #define LAMINA_SOURCE_DIR "."
@@ -17,12 +18,6 @@
 
 namespace lamina {
 namespace {
-
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 void BM_DrapeLayers(benchmark::State& st) {
   const int layers = static_cast<int>(st.range(0));
@@ -42,8 +37,8 @@ void BM_DrapeLayers(benchmark::State& st) {
     }
     st.counters["triangles"] = sim.mesh().num_faces();
     st.counters["nodes"] = sim.model().num_nodes();
-    st.counters["frame_ms_median"] = median_of(wall);
-    st.counters["pcg_per_frame_median"] = median_of(pcg);
+    st.counters["frame_ms_median"] = bench::median(wall);
+    st.counters["pcg_per_frame_median"] = bench::median(pcg);
   }
 }
 

@@ -20,17 +20,13 @@
 #include "lamina/io/image.hpp"
 #include "lamina/render/plot.hpp"
 #include "lamina/render/run_data.hpp"
+#include "median.hpp"
 
 namespace {
 
 using lamina::render::FrameStats;
 
-double median(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using lamina::bench::median;
 
 std::map<int, FrameStats> read_stats(const std::filesystem::path& run) {
   std::ifstream in(run / "stats.jsonl", std::ios::binary);

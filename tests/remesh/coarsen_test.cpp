@@ -64,6 +64,18 @@ Triangulation torn_plate() {
   return tri;
 }
 
+// The coarsening functions with the mesh's fans built here (RE_MESH shares the frame's).
+std::vector<double> deviation_of(const MaterialMesh& m, const std::vector<LayerTopology>& layers,
+                                 const Points3& x) {
+  return affine_deviation(m, VertexFans(m, 2), layers, x);
+}
+std::vector<std::int64_t> candidates_of(const MaterialMesh& m, const SizingSpec& h,
+                                        const std::vector<char>& keep,
+                                        const std::vector<double>& deviation,
+                                        const CoarsenOptions& options) {
+  return coarsening_vertices(m, VertexFans(m, 2), h, keep, deviation, options);
+}
+
 std::vector<LayerTopology> layers_of(const MaterialMesh& m) {
   return {build_layer_topology(m, 0), build_layer_topology(m, 1)};
 }
@@ -112,7 +124,7 @@ TEST(Coarsen, AffineDeviationIsZeroOnAFlatSheetAndMeasuresABump) {
   const MaterialMesh m = tri.extract();
   const std::vector<LayerTopology> layers = layers_of(m);
   Points3 x = affine_nodes(m, layers);
-  std::vector<double> dev = affine_deviation(m, layers, x);
+  std::vector<double> dev = deviation_of(m, layers, x);
   ASSERT_EQ(dev.size(), static_cast<std::size_t>(m.num_vertices()));
   // A vertex split in some layer has no single node there: every vertex on the notch or the
   // crack except the crack's far end, a tip in both layers.
@@ -142,7 +154,7 @@ TEST(Coarsen, AffineDeviationIsZeroOnAFlatSheetAndMeasuresABump) {
   }
   ASSERT_GE(lifted, 0);
   x(lifted, 2) += 1e-3;
-  dev = affine_deviation(m, layers, x);
+  dev = deviation_of(m, layers, x);
   const int lv = layers[0].node_vertex[static_cast<std::size_t>(lifted)];
   EXPECT_NEAR(dev[static_cast<std::size_t>(lv)], 1e-3, 1e-12);
   int moved = 0;
@@ -159,7 +171,7 @@ TEST(Coarsen, ChoosesFlatUnheldSteinerVerticesFinerThanTheFieldFinestFirst) {
   const Triangulation tri = torn_plate();
   const MaterialMesh m = tri.extract();
   const std::vector<LayerTopology> layers = layers_of(m);
-  const std::vector<double> flat = affine_deviation(m, layers, affine_nodes(m, layers));
+  const std::vector<double> flat = deviation_of(m, layers, affine_nodes(m, layers));
   const SizingSpec coarse = field({});
   const CoarsenOptions options;
   // Held: everything right of x = 0.5 (a handle's region); bent: a band below the crack.
@@ -170,7 +182,7 @@ TEST(Coarsen, ChoosesFlatUnheldSteinerVerticesFinerThanTheFieldFinestFirst) {
     if (m.X(v, 1) > 0.44 && m.X(v, 1) < 0.48 && !std::isinf(dev[static_cast<std::size_t>(v)]))
       dev[static_cast<std::size_t>(v)] = 1e-3;  // more than 1 % of any edge coarsening takes
   }
-  const std::vector<std::int64_t> removed = coarsening_vertices(m, coarse, held, dev, options);
+  const std::vector<std::int64_t> removed = candidates_of(m, coarse, held, dev, options);
   ASSERT_GT(removed.size(), 30u);
   std::map<std::int64_t, int> row;
   for (int v = 0; v < m.num_vertices(); ++v) row[m.vertex_id[static_cast<std::size_t>(v)]] = v;
@@ -197,11 +209,13 @@ TEST(Coarsen, ChoosesFlatUnheldSteinerVerticesFinerThanTheFieldFinestFirst) {
   }
   for (std::size_t k = 0; k < removed.size(); ++k) {
     EXPECT_LT(longest[row[removed[k]]], options.below * kMaxEdge);
-    if (k > 0) EXPECT_LE(longest[row[removed[k - 1]]], longest[row[removed[k]]]);
+    if (k > 0) {
+      EXPECT_LE(longest[row[removed[k - 1]]], longest[row[removed[k]]]);
+    }
   }
   // Without the band and the handle the same mesh gives up more vertices. With a field that
   // still asks for min_edge at the crack's end (as before the tip moved on), few go near it.
-  const std::vector<std::int64_t> unheld = coarsening_vertices(m, coarse, {}, flat, options);
+  const std::vector<std::int64_t> unheld = candidates_of(m, coarse, {}, flat, options);
   EXPECT_GT(unheld.size(), removed.size() + 20);
   auto near_end = [&](const std::vector<std::int64_t>& ids) {
     int n = 0;
@@ -209,7 +223,7 @@ TEST(Coarsen, ChoosesFlatUnheldSteinerVerticesFinerThanTheFieldFinestFirst) {
     return n;
   };
   const SizingSpec tip_field = field({Vec2(0.43, 0.53)});
-  const int tip_kept = near_end(coarsening_vertices(m, tip_field, {}, flat, options));
+  const int tip_kept = near_end(candidates_of(m, tip_field, {}, flat, options));
   EXPECT_GT(near_end(unheld), 20);
   EXPECT_LT(tip_kept, near_end(unheld));
   // Coarsened as far as it goes under that field, the mesh still meets it everywhere.
@@ -217,8 +231,8 @@ TEST(Coarsen, ChoosesFlatUnheldSteinerVerticesFinerThanTheFieldFinestFirst) {
   for (int round = 0; round < 40; ++round) {
     const MaterialMesh now = again.extract();
     const std::vector<LayerTopology> l = layers_of(now);
-    const std::vector<std::int64_t> tried = coarsening_vertices(
-        now, tip_field, {}, affine_deviation(now, l, affine_nodes(now, l)), options);
+    const std::vector<std::int64_t> tried =
+        candidates_of(now, tip_field, {}, deviation_of(now, l, affine_nodes(now, l)), options);
     if (tried.empty() || coarsen(again, tried, tip_field).removed.empty()) break;
   }
   const MaterialMesh done = again.extract();
@@ -243,8 +257,8 @@ TEST(Coarsen, RemovingAndRefiningKeepsEveryInvariantUntilTheMeshIsCoarseAgain) {
   MaterialMesh m = fine;
   for (; rounds < 40; ++rounds) {
     const std::vector<LayerTopology> layers = layers_of(m);
-    const std::vector<std::int64_t> tried = coarsening_vertices(
-        m, coarse, {}, affine_deviation(m, layers, affine_nodes(m, layers)), CoarsenOptions{});
+    const std::vector<std::int64_t> tried = candidates_of(
+        m, coarse, {}, deviation_of(m, layers, affine_nodes(m, layers)), CoarsenOptions{});
     if (tried.empty()) break;
     const CoarsenResult r = coarsen(tri, tried, coarse);
     const std::vector<std::int64_t>& removed = r.removed;
@@ -330,8 +344,8 @@ TEST(Coarsen, AConstraintVertexOrUnknownIdIsRefusedAndABadHoleIsPutBack) {
   const std::int64_t on_cut = *ids_on_constraints(m).rbegin();
   const std::vector<LayerTopology> layers = layers_of(m);
   const SizingSpec coarse = field({});
-  const std::vector<std::int64_t> tried = coarsening_vertices(
-      m, coarse, {}, affine_deviation(m, layers, affine_nodes(m, layers)), CoarsenOptions{});
+  const std::vector<std::int64_t> tried = candidates_of(
+      m, coarse, {}, deviation_of(m, layers, affine_nodes(m, layers)), CoarsenOptions{});
   ASSERT_FALSE(tried.empty());
   const std::int64_t interior = tried.front();
   EXPECT_THROW(coarsen(tri, {interior, on_cut}, coarse), std::invalid_argument);

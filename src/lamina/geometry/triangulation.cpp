@@ -112,6 +112,42 @@ struct ConformingUnlessShort : CGAL::Mesh_2::Is_locally_conforming_Gabriel<Cdtp>
   }
 };
 
+/// Refinement's rule for one face, shared by SizingCriteria and by coarsening's check of the
+/// holes it leaves: IMPERATIVELY_BAD when the longest edge exceeds min(max_edge, h(centroid)),
+/// BAD when the sine² of the smallest angle is below b (unless the shortest edge is below
+/// keep_below), else NOT_BAD. `sine` and `size` get CGAL's quality pair: the sine² (1 for a
+/// face too large) and longest² / target².
+CGAL::Mesh_2::Face_badness face_badness(const Point& pa, const Point& pb, const Point& pc, double b,
+                                        double max_edge, const SizingField* h, double keep_below2,
+                                        double& sine, double& size) {
+  double l[3] = {CGAL::squared_distance(pb, pc), CGAL::squared_distance(pc, pa),
+                 CGAL::squared_distance(pa, pb)};
+  std::sort(l, l + 3);
+
+  // Size: longest edge against the local target length.
+  double target = max_edge;
+  if (h != nullptr && *h) {
+    const Vec2 centroid((pa.x() + pb.x() + pc.x()) / 3.0, (pa.y() + pb.y() + pc.y()) / 3.0);
+    const double local = (*h)(centroid);
+    if (!(local > 0.0) || !std::isfinite(local))
+      throw std::invalid_argument("Triangulation: sizing field returned " + std::to_string(local) +
+                                  ", expected a positive length");
+    target = std::min(target, local);
+  }
+  size = l[2] / (target * target);
+  if (size > 1.0) {
+    sine = 1.0;  // the sine is irrelevant for a face that must be split anyway
+    return CGAL::Mesh_2::IMPERATIVELY_BAD;
+  }
+
+  // Shape: sin² of the smallest angle, which lies between the two longest edges. A triangle
+  // already finer than keep_below is left as it is.
+  const double twice_area = 2.0 * CGAL::area(pa, pb, pc);
+  sine = twice_area * twice_area / (l[2] * l[1]);
+  if (l[0] < keep_below2) return CGAL::Mesh_2::NOT_BAD;
+  return sine < b ? CGAL::Mesh_2::BAD : CGAL::Mesh_2::NOT_BAD;
+}
+
 /// Size and shape criteria: a face is imperatively bad when its longest edge exceeds
 /// min(max_edge, h(centroid)) and bad when its smallest angle has sin² below b.
 class SizingCriteria : public CGAL::Delaunay_mesh_size_criteria_2<Cdtp> {
@@ -139,35 +175,8 @@ class SizingCriteria : public CGAL::Delaunay_mesh_size_criteria_2<Cdtp> {
     }
 
     CGAL::Mesh_2::Face_badness operator()(const Cdtp::Face_handle& fh, Quality& q) const {
-      const Point& pa = fh->vertex(0)->point();
-      const Point& pb = fh->vertex(1)->point();
-      const Point& pc = fh->vertex(2)->point();
-      double l[3] = {CGAL::squared_distance(pb, pc), CGAL::squared_distance(pc, pa),
-                     CGAL::squared_distance(pa, pb)};
-      std::sort(l, l + 3);
-
-      // Size: longest edge against the local target length.
-      double target = max_edge_;
-      if (h_ != nullptr) {
-        const Vec2 centroid((pa.x() + pb.x() + pc.x()) / 3.0, (pa.y() + pb.y() + pc.y()) / 3.0);
-        const double local = (*h_)(centroid);
-        if (!(local > 0.0) || !std::isfinite(local))
-          throw std::invalid_argument("Triangulation::refine: sizing field returned " +
-                                      std::to_string(local) + ", expected a positive length");
-        target = std::min(target, local);
-      }
-      q.second = l[2] / (target * target);
-      if (q.size() > 1.0) {
-        q.first = 1.0;  // the sine is irrelevant for a face that must be split anyway
-        return CGAL::Mesh_2::IMPERATIVELY_BAD;
-      }
-
-      // Shape: sin² of the smallest angle, which lies between the two longest edges. A
-      // triangle already finer than keep_below is left as it is.
-      const double twice_area = 2.0 * CGAL::area(pa, pb, pc);
-      q.first = twice_area * twice_area / (l[2] * l[1]);
-      if (l[0] < keep_below2_) return CGAL::Mesh_2::NOT_BAD;
-      return q.sine() < this->B ? CGAL::Mesh_2::BAD : CGAL::Mesh_2::NOT_BAD;
+      return face_badness(fh->vertex(0)->point(), fh->vertex(1)->point(), fh->vertex(2)->point(),
+                          this->B, max_edge_, h_, keep_below2_, q.first, q.second);
     }
 
    private:
@@ -599,37 +608,20 @@ std::vector<std::int64_t> Triangulation::insert_cut(const Vec2& a, const Vec2& b
 
 namespace {
 
-/// Whether the face a, b, c meets what refinement asks under `options` and `h`: its longest
-/// edge within the size, and its smallest angle within the shape bound unless its shortest
-/// edge is below keep_below (SizingCriteria's rule).
-bool meets_refinement(const Point& pa, const Point& pb, const Point& pc,
-                      const RefineOptions& options, const SizingField& h) {
-  double l[3] = {CGAL::squared_distance(pb, pc), CGAL::squared_distance(pc, pa),
-                 CGAL::squared_distance(pa, pb)};
-  std::sort(l, l + 3);
-  double target = options.max_edge;
-  if (h) {
-    const Vec2 centroid((pa.x() + pb.x() + pc.x()) / 3.0, (pa.y() + pb.y() + pc.y()) / 3.0);
-    const double local = h(centroid);
-    if (!(local > 0.0) || !std::isfinite(local))
-      throw std::invalid_argument("Triangulation::coarsen: sizing field returned " +
-                                  std::to_string(local) + ", expected a positive length");
-    target = std::min(target, local);
-  }
-  if (l[2] > target * target) return false;
-  if (l[0] < options.keep_below * options.keep_below) return true;
-  const double twice_area = 2.0 * CGAL::area(pa, pb, pc);
-  return twice_area * twice_area / (l[2] * l[1]) >= options.shape_bound_b;
-}
-
-/// The stable ids of v's neighbours counter-clockwise, starting at the smallest.
-std::vector<std::int64_t> ring_ids(const Cdtp& cdt, VertexHandle v) {
-  std::vector<std::int64_t> ids;
+/// v's neighbours, counter-clockwise.
+std::vector<VertexHandle> ring_of(const Cdtp& cdt, VertexHandle v) {
+  std::vector<VertexHandle> ring;
   auto c = cdt.incident_vertices(v);
   const auto done = c;
-  do {
-    ids.push_back(cdt.is_infinite(c) ? -2 : c->info().value);
-  } while (++c != done);
+  do ring.push_back(c);
+  while (++c != done);
+  return ring;
+}
+
+/// The stable ids of a ring, rotated to start at the smallest (−2 for the infinite vertex).
+std::vector<std::int64_t> ring_ids(const Cdtp& cdt, const std::vector<VertexHandle>& ring) {
+  std::vector<std::int64_t> ids;
+  for (const VertexHandle& u : ring) ids.push_back(cdt.is_infinite(u) ? -2 : u->info().value);
   std::rotate(ids.begin(), std::min_element(ids.begin(), ids.end()), ids.end());
   return ids;
 }
@@ -666,22 +658,15 @@ CoarsenResult Triangulation::coarsen(const std::vector<std::int64_t>& candidates
     if (touched.count(v) != 0) continue;
     const Point p = v->point();
     const std::int64_t id = v->info().value;
-    const std::vector<std::int64_t> ring_before = ring_ids(m.cdt, v);
+    const std::vector<VertexHandle> ring = ring_of(m.cdt, v);
     // The hole's faces are the faces at the ring that are not there now.
-    std::vector<VertexHandle> ring;
     std::unordered_set<FaceHandle, HandleHash> kept;
-    {
-      auto c = m.cdt.incident_vertices(v);
-      const auto done = c;
-      do ring.push_back(c);
-      while (++c != done);
-      for (const VertexHandle& u : ring) {
-        auto f = m.cdt.incident_faces(u);
-        const auto fdone = f;
-        do
-          if (!f->has_vertex(v)) kept.insert(f);
-        while (++f != fdone);
-      }
+    for (const VertexHandle& u : ring) {
+      auto f = m.cdt.incident_faces(u);
+      const auto fdone = f;
+      do
+        if (!f->has_vertex(v)) kept.insert(f);
+      while (++f != fdone);
     }
     m.cdt.remove(v);
     bool good = true;
@@ -690,9 +675,12 @@ CoarsenResult Triangulation::coarsen(const std::vector<std::int64_t>& candidates
       const auto fdone = f;
       do {
         if (kept.count(f) != 0) continue;
+        double sine = 0.0, size = 0.0;
         good = good && !m.cdt.is_infinite(f) &&
-               meets_refinement(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point(),
-                                options, h);
+               face_badness(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point(),
+                            options.shape_bound_b, options.max_edge, &h,
+                            options.keep_below * options.keep_below, sine,
+                            size) == CGAL::Mesh_2::NOT_BAD;
       } while (++f != fdone && good);
       if (!good) break;
     }
@@ -704,7 +692,8 @@ CoarsenResult Triangulation::coarsen(const std::vector<std::int64_t>& candidates
     }
     const VertexHandle back = m.cdt.insert(p);
     back->info().value = id;
-    if (ring_ids(m.cdt, back) != ring_before) result.changed = true;
+    // Handles of the ring survive the removal; only their order around `back` may differ.
+    if (ring_ids(m.cdt, ring_of(m.cdt, back)) != ring_ids(m.cdt, ring)) result.changed = true;
   }
   // Faces made by the removals and the reinsertions carry no in-domain mark yet.
   m.mark_domain();

@@ -7,47 +7,11 @@
 #include <tuple>
 
 namespace lamina {
-namespace {
-
-/// Each vertex's neighbours through the faces, sorted, without repeats (CSR).
-struct VertexRings {
-  std::vector<int> start, vertex;
-
-  explicit VertexRings(const MaterialMesh& mesh) {
-    const auto V = static_cast<std::size_t>(mesh.num_vertices());
-    std::vector<std::vector<int>> ring(V);
-    for (int f = 0; f < mesh.num_faces(); ++f)
-      for (int k = 0; k < 3; ++k)
-        for (int j = 1; j < 3; ++j)
-          ring[static_cast<std::size_t>(mesh.F(f, k))].push_back(mesh.F(f, (k + j) % 3));
-    start.assign(V + 1, 0);
-    for (std::size_t v = 0; v < V; ++v) {
-      std::sort(ring[v].begin(), ring[v].end());
-      ring[v].erase(std::unique(ring[v].begin(), ring[v].end()), ring[v].end());
-      start[v + 1] = start[v] + static_cast<int>(ring[v].size());
-      vertex.insert(vertex.end(), ring[v].begin(), ring[v].end());
-    }
-  }
-  const int* begin(int v) const { return vertex.data() + start[static_cast<std::size_t>(v)]; }
-  const int* end(int v) const { return vertex.data() + start[static_cast<std::size_t>(v) + 1]; }
-};
-
-}  // namespace
-
-std::vector<double> affine_deviation(const MaterialMesh& mesh,
+std::vector<double> affine_deviation(const MaterialMesh& mesh, const VertexFans& fans,
                                      const std::vector<LayerTopology>& layers, const Points3& x) {
   const int V = mesh.num_vertices();
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> deviation(static_cast<std::size_t>(V), 0.0);
-  // Per vertex, the faces around it (CSR), to find its node and its ring's nodes per layer.
-  std::vector<int> start(static_cast<std::size_t>(V) + 1, 0), faces;
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) ++start[static_cast<std::size_t>(mesh.F(f, k)) + 1];
-  for (std::size_t v = 0; v < static_cast<std::size_t>(V); ++v) start[v + 1] += start[v];
-  faces.resize(static_cast<std::size_t>(start.back()));
-  std::vector<int> fill(start.begin(), start.end() - 1);
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) faces[static_cast<std::size_t>(fill[mesh.F(f, k)]++)] = f;
 
   std::vector<std::pair<int, int>> ring;  // (node, vertex), sorted and unique
   for (int v = 0; v < V; ++v) {
@@ -56,9 +20,8 @@ std::vector<double> affine_deviation(const MaterialMesh& mesh,
     for (const LayerTopology& topo : layers) {
       int own = -1;
       ring.clear();
-      for (int i = start[static_cast<std::size_t>(v)]; i < start[static_cast<std::size_t>(v) + 1];
-           ++i) {
-        const int f = faces[static_cast<std::size_t>(i)];
+      for (const int* fp = fans.faces_begin(v); fp != fans.faces_end(v); ++fp) {
+        const int f = *fp;
         for (int k = 0; k < 3; ++k) {
           const int node = offset + topo.corner_node(f, k);
           if (mesh.F(f, k) == v) {
@@ -101,8 +64,8 @@ std::vector<double> affine_deviation(const MaterialMesh& mesh,
   return deviation;
 }
 
-std::vector<std::int64_t> coarsening_vertices(const MaterialMesh& mesh, const SizingSpec& h,
-                                              const std::vector<char>& keep,
+std::vector<std::int64_t> coarsening_vertices(const MaterialMesh& mesh, const VertexFans& fans,
+                                              const SizingSpec& h, const std::vector<char>& keep,
                                               const std::vector<double>& deviation,
                                               const CoarsenOptions& options) {
   const int V = mesh.num_vertices();
@@ -110,21 +73,24 @@ std::vector<std::int64_t> coarsening_vertices(const MaterialMesh& mesh, const Si
   for (const ConstrainedEdge& e : mesh.edges)
     on_constraint[static_cast<std::size_t>(e.va)] = on_constraint[static_cast<std::size_t>(e.vb)] =
         1;
-  const VertexRings rings(mesh);
 
   // (how much finer than h, id, row) of every vertex that may go.
   std::vector<std::tuple<double, std::int64_t, int>> candidates;
   for (int v = 0; v < V; ++v) {
     const auto vu = static_cast<std::size_t>(v);
     if (on_constraint[vu] || (!keep.empty() && keep[vu])) continue;
+    // Over the corners of its faces (each neighbour twice, which changes neither test).
     bool beside_constraint = false;
     double longest = 0.0;
     const Vec2 p = mesh.X.row(v);
-    for (const int* u = rings.begin(v); u != rings.end(v); ++u) {
-      beside_constraint = beside_constraint || on_constraint[static_cast<std::size_t>(*u)];
-      longest = std::max(longest, (Vec2(mesh.X.row(*u)) - p).norm());
+    for (const int* f = fans.faces_begin(v); f != fans.faces_end(v); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        const int u = mesh.F(*f, k);
+        beside_constraint = beside_constraint || on_constraint[static_cast<std::size_t>(u)];
+        longest = std::max(longest, (Vec2(mesh.X.row(u)) - p).norm());
+      }
     }
-    if (beside_constraint || rings.begin(v) == rings.end(v)) continue;
+    if (beside_constraint || fans.faces_begin(v) == fans.faces_end(v)) continue;
     // Cheap tests first: the field is never above h_max, and it costs a pass over the seeds.
     if (!(longest < options.below * h.h_max)) continue;
     if (!(deviation[vu] <= options.flatness * longest)) continue;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "lamina/core/types.hpp"
+#include "lamina/fracture/crack_path.hpp"
 #include "lamina/geometry/sizing_field.hpp"
 #include "lamina/mesh/layer_topology.hpp"
 #include "lamina/mesh/material_mesh.hpp"
@@ -29,7 +30,7 @@ struct CoarsenOptions {
 /// least-squares affine map (material → world) of the nodes around it; +∞ where the vertex
 /// has more than one node in a layer or too few neighbours to span a plane. `x` holds every
 /// layer's nodes, layer after layer, as SheetModel numbers them.
-std::vector<double> affine_deviation(const MaterialMesh& mesh,
+std::vector<double> affine_deviation(const MaterialMesh& mesh, const VertexFans& fans,
                                      const std::vector<LayerTopology>& layers, const Points3& x);
 
 /// The vertices coarsening may remove, as stable ids in the order to try them
@@ -38,8 +39,8 @@ std::vector<double> affine_deviation(const MaterialMesh& mesh,
 /// `options.below`·h and flat to `options.flatness`. The finest relative to h come first,
 /// ties by id. The triangulation skips the neighbours of a vertex it removes, so the rest of a
 /// fine region goes in later frames.
-std::vector<std::int64_t> coarsening_vertices(const MaterialMesh& mesh, const SizingSpec& h,
-                                              const std::vector<char>& keep,
+std::vector<std::int64_t> coarsening_vertices(const MaterialMesh& mesh, const VertexFans& fans,
+                                              const SizingSpec& h, const std::vector<char>& keep,
                                               const std::vector<double>& deviation,
                                               const CoarsenOptions& options);
 

@@ -337,8 +337,9 @@ void Simulation::remesh(FrameStats& stats) {
     op.max_edge = mo.max_edge;
     op.shape_bound_b = sin_min * sin_min;
     op.sizing = remesh_sizing(mo, std::move(keep_seeds));
-    op.candidates = coarsening_vertices(
-        mesh_, op.sizing, held, affine_deviation(mesh_, layers_, state_.x), CoarsenOptions{});
+    op.candidates =
+        coarsening_vertices(mesh_, fans, op.sizing, held,
+                            affine_deviation(mesh_, fans, layers_, state_.x), CoarsenOptions{});
     if (!op.candidates.empty()) {
       // Applied here rather than by apply(): a try that removed nothing and put every vertex
       // back as it was is not logged, so that quiet frames leave the log as it is.
