@@ -10,6 +10,7 @@
 
 #include "lamina/core/atomic_file.hpp"
 #include "lamina/core/error.hpp"
+#include "lamina/core/memory.hpp"
 #include "lamina/core/version.hpp"
 #include "lamina/render/render_run.hpp"
 #include "lamina/scene/scene_io.hpp"
@@ -77,6 +78,7 @@ int info(const std::filesystem::path& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  lamina::keep_freed_memory();
   CLI::App app{"lamina — simulates how thin plates (paper, foil, leather, layered board) tear"};
   app.set_version_flag("--version", lamina::version() + " (" + lamina::git_hash() + ")");
   app.require_subcommand(1);

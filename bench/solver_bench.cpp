@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "../tests/physics/grid_fixture.hpp"
+#include "lamina/core/memory.hpp"
 #include "lamina/physics/integrator.hpp"
 #include "lamina/physics/sheet_model.hpp"
 #include "lamina/physics/strain_limit.hpp"
@@ -119,4 +120,11 @@ BENCHMARK(BM_Substep)
 }  // namespace
 }  // namespace lamina
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  lamina::keep_freed_memory();  // as the CLI does, so rebuilds cost what they cost in a run
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -96,6 +96,8 @@ TEST(RandomCuts, FiveHundredCutsKeepEveryInvariant) {
     const RandomCut c = s.cut();
     const MaterialMesh m = s.t.extract();
     SCOPED_TRACE("cut " + std::to_string(k));
+    // The cut marked only the faces around it: the marks are those of a whole marking.
+    ASSERT_TRUE(s.t.domain_marks_hold());
 
     // Orientation, area, manifoldness, marks that fit the layers; manifold per layer. The
     // whole-mesh checks run after every 10th cut, the checks of what the cut made after each.

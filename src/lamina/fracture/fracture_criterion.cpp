@@ -6,24 +6,58 @@
 
 namespace lamina {
 
+namespace {
+
+/// The fields of face f: its toughness and, for an anisotropic material, its Eq. 4 factor.
+void face_fields(const MaterialMesh& mesh, int f, const Material& material,
+                 const TextureField& toughness_texture, const TextureField& angle_texture,
+                 LayerFractureFields& out) {
+  const Vec2 c =
+      (mesh.X.row(mesh.F(f, 0)) + mesh.X.row(mesh.F(f, 1)) + mesh.X.row(mesh.F(f, 2))) / 3.0;
+  out.toughness[static_cast<std::size_t>(f)] = material.toughness * toughness_texture(c);
+  if (out.transform.empty()) return;
+  // The angle texture varies the fibre angle by (sample − 1) × 180°.
+  const Anisotropy& an = material.anisotropy;
+  const double angle_deg = an.fibre_angle_deg + (angle_texture(c) - 1.0) * 180.0;
+  out.transform[static_cast<std::size_t>(f)] =
+      anisotropy_transform(angle_deg * M_PI / 180.0, an.scales);
+}
+
+LayerFractureFields sized_fields(const MaterialMesh& mesh, const Material& material) {
+  LayerFractureFields out;
+  const auto nf = static_cast<std::size_t>(mesh.num_faces());
+  out.toughness.resize(nf);
+  const Vec2& scales = material.anisotropy.scales;
+  if (!(scales.x() == 1.0 && scales.y() == 1.0)) out.transform.resize(nf);
+  return out;
+}
+
+}  // namespace
+
 LayerFractureFields layer_fracture_fields(const MaterialMesh& mesh, const Material& material,
                                           const TextureField& toughness_texture,
                                           const TextureField& angle_texture) {
-  LayerFractureFields out;
-  const int nf = mesh.num_faces();
-  out.toughness.resize(static_cast<std::size_t>(nf));
-  const Anisotropy& an = material.anisotropy;
-  const bool isotropic = an.scales.x() == 1.0 && an.scales.y() == 1.0;
-  if (!isotropic) out.transform.resize(static_cast<std::size_t>(nf));
-  for (int f = 0; f < nf; ++f) {
-    const Vec2 c =
-        (mesh.X.row(mesh.F(f, 0)) + mesh.X.row(mesh.F(f, 1)) + mesh.X.row(mesh.F(f, 2))) / 3.0;
-    out.toughness[static_cast<std::size_t>(f)] = material.toughness * toughness_texture(c);
-    if (isotropic) continue;
-    // The angle texture varies the fibre angle by (sample − 1) × 180°.
-    const double angle_deg = an.fibre_angle_deg + (angle_texture(c) - 1.0) * 180.0;
-    out.transform[static_cast<std::size_t>(f)] =
-        anisotropy_transform(angle_deg * M_PI / 180.0, an.scales);
+  LayerFractureFields out = sized_fields(mesh, material);
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    face_fields(mesh, f, material, toughness_texture, angle_texture, out);
+  return out;
+}
+
+LayerFractureFields update_fracture_fields(const LayerFractureFields& before,
+                                           const MaterialMesh& mesh, const MeshChange& change,
+                                           const Material& material,
+                                           const TextureField& toughness_texture,
+                                           const TextureField& angle_texture) {
+  LayerFractureFields out = sized_fields(mesh, material);
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const int g = change.old_face[static_cast<std::size_t>(f)];
+    if (g < 0) {
+      face_fields(mesh, f, material, toughness_texture, angle_texture, out);
+      continue;
+    }
+    out.toughness[static_cast<std::size_t>(f)] = before.toughness[static_cast<std::size_t>(g)];
+    if (!out.transform.empty())
+      out.transform[static_cast<std::size_t>(f)] = before.transform[static_cast<std::size_t>(g)];
   }
   return out;
 }
@@ -57,31 +91,40 @@ double crack_length_scale(const MaterialMesh& mesh, const LayerTopology& topo,
   return 0.25 * projected;
 }
 
+NodeFracture evaluate_node(const MaterialMesh& mesh, const LayerTopology& topo,
+                           const VertexFans& fans, int layer, const Mat2& separation,
+                           const std::vector<double>& face_toughness,
+                           FractureOptions::Criterion criterion, int node) {
+  NodeFracture nf;
+  const Principal p = largest_eigen(separation);
+  nf.eigenvalue = p.value;
+  nf.opening = p.direction;
+  if (!(p.value > 0.0)) return nf;
+  nf.path = crack_path(mesh, topo, fans, layer, node, Vec2(-p.direction.y(), p.direction.x()));
+  const double toughness = node_toughness(mesh, topo, fans, face_toughness, node);
+  // A node that cracks one way only although the line runs through its wedge both ways (a
+  // crack tip) takes the share of ℓ on the side it cracks.
+  double in_wedge = 0.0;
+  for (const CrackRay& r : nf.path.ray) in_wedge += r.in_wedge ? r.reach : 0.0;
+  const double share = in_wedge > 0.0 ? nf.path.length() / in_wedge : 0.0;
+  nf.threshold =
+      criterion == FractureOptions::Criterion::Traction
+          ? toughness * share * crack_length_scale(mesh, topo, fans, node, nf.path.direction)
+          : toughness;
+  nf.ratio = nf.threshold > 0.0 ? p.value / nf.threshold : 0.0;
+  return nf;
+}
+
 std::vector<NodeFracture> evaluate_nodes(const MaterialMesh& mesh, const LayerTopology& topo,
                                          const VertexFans& fans, int layer,
                                          const std::vector<Mat2>& separation,
                                          const std::vector<double>& face_toughness,
                                          FractureOptions::Criterion criterion) {
   std::vector<NodeFracture> out(static_cast<std::size_t>(topo.num_nodes()));
-  for (int n = 0; n < topo.num_nodes(); ++n) {
-    NodeFracture& nf = out[static_cast<std::size_t>(n)];
-    const Principal p = largest_eigen(separation[static_cast<std::size_t>(n)]);
-    nf.eigenvalue = p.value;
-    nf.opening = p.direction;
-    if (!(p.value > 0.0)) continue;
-    nf.path = crack_path(mesh, topo, fans, layer, n, Vec2(-p.direction.y(), p.direction.x()));
-    const double toughness = node_toughness(mesh, topo, fans, face_toughness, n);
-    // A node that cracks one way only although the line runs through its wedge both ways (a
-    // crack tip) takes the share of ℓ on the side it cracks.
-    double in_wedge = 0.0;
-    for (const CrackRay& r : nf.path.ray) in_wedge += r.in_wedge ? r.reach : 0.0;
-    const double share = in_wedge > 0.0 ? nf.path.length() / in_wedge : 0.0;
-    nf.threshold =
-        criterion == FractureOptions::Criterion::Traction
-            ? toughness * share * crack_length_scale(mesh, topo, fans, n, nf.path.direction)
-            : toughness;
-    nf.ratio = nf.threshold > 0.0 ? p.value / nf.threshold : 0.0;
-  }
+  for (int n = 0; n < topo.num_nodes(); ++n)
+    out[static_cast<std::size_t>(n)] =
+        evaluate_node(mesh, topo, fans, layer, separation[static_cast<std::size_t>(n)],
+                      face_toughness, criterion, n);
   return out;
 }
 

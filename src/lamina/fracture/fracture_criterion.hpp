@@ -12,6 +12,7 @@
 #include "lamina/fracture/texture_field.hpp"
 #include "lamina/mesh/layer_topology.hpp"
 #include "lamina/mesh/material_mesh.hpp"
+#include "lamina/mesh/mesh_change.hpp"
 #include "lamina/scene/scene.hpp"
 
 namespace lamina {
@@ -27,6 +28,14 @@ struct LayerFractureFields {
 LayerFractureFields layer_fracture_fields(const MaterialMesh& mesh, const Material& material,
                                           const TextureField& toughness_texture,
                                           const TextureField& angle_texture);
+
+/// The fields after a topology change: copied for the faces that stayed, sampled for the new
+/// ones; equal to layer_fracture_fields on `mesh`.
+LayerFractureFields update_fracture_fields(const LayerFractureFields& before,
+                                           const MaterialMesh& mesh, const MeshChange& change,
+                                           const Material& material,
+                                           const TextureField& toughness_texture,
+                                           const TextureField& angle_texture);
 
 /// The fracture test of one node.
 struct NodeFracture {
@@ -49,6 +58,13 @@ double node_toughness(const MaterialMesh& mesh, const LayerTopology& topo, const
 /// the shape of the ring.
 double crack_length_scale(const MaterialMesh& mesh, const LayerTopology& topo,
                           const VertexFans& fans, int node, const Vec2& direction);
+
+/// The test of one node of layer `layer` whose separation tensor is `separation` (what
+/// evaluate_nodes does for each).
+NodeFracture evaluate_node(const MaterialMesh& mesh, const LayerTopology& topo,
+                           const VertexFans& fans, int layer, const Mat2& separation,
+                           const std::vector<double>& face_toughness,
+                           FractureOptions::Criterion criterion, int node);
 
 /// Tests every node of layer `layer`. Under "traction" the threshold is toughness·ℓ, with ℓ
 /// scaled by the share of the crack line's length in the wedge that the node would cut: all

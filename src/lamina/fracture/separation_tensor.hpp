@@ -10,6 +10,7 @@
 #include "lamina/core/types.hpp"
 #include "lamina/mesh/layer_topology.hpp"
 #include "lamina/mesh/material_mesh.hpp"
+#include "lamina/mesh/vertex_fans.hpp"
 #include "lamina/physics/sheet_model.hpp"
 
 namespace lamina {
@@ -17,6 +18,9 @@ namespace lamina {
 /// Paper Eq. 4's per-face factor RᵀSR: scales stress by scales.x() along the fibre at
 /// `fibre_angle_rad` (from +u towards +v) and by scales.y() across it; σ' = A σ A.
 Mat2 anisotropy_transform(double fibre_angle_rad, const Vec2& scales);
+
+/// The material-frame stress (σ_uu, σ_vv, σ_uv) of face `face` of layer `layer` at x, Pa.
+Vec3 face_stress(const SheetModel& model, const Points3& x, int layer, int face);
 
 /// |F|×3 material-frame stress (σ_uu, σ_vv, σ_uv) of layer `layer`'s faces at positions x
 /// (|N|×3, global nodes), Pa.
@@ -35,6 +39,14 @@ inline Mat2 stress_matrix(const Vec3& voigt) {
 std::vector<Mat2> separation_tensors(const MaterialMesh& mesh, const LayerTopology& topo,
                                      const Points3& stress, const std::vector<Mat2>& transform,
                                      double thickness);
+
+/// The separation tensor of one node, from its wedge's faces' stresses at x: the same matrix,
+/// bit for bit, as separation_tensors(mesh, topo, layer_stress(model, x, layer), transform,
+/// thickness)[node], at the cost of its own faces. `fans` is of `mesh`.
+Mat2 node_separation_tensor(const MaterialMesh& mesh, const LayerTopology& topo,
+                            const VertexFans& fans, const SheetModel& model, const Points3& x,
+                            int layer, const std::vector<Mat2>& transform, double thickness,
+                            int node);
 
 /// Largest eigenvalue of a symmetric 2×2 matrix and its unit eigenvector.
 struct Principal {

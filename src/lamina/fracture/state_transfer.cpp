@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
+#include <memory>
 
 #include "lamina/fracture/crack_path.hpp"
 
@@ -98,10 +98,19 @@ struct OldCorner {
   Vec3 bary = Vec3::Zero();
 };
 
+/// The old corner of a new face corner. A new vertex is looked up on a grid of all old faces,
+/// or, after a local change, among the old faces at the vertices of the faces that went (the
+/// only faces that can hold it, or touch it within rounding); the grid is the fallback for a
+/// point outside all of those.
 class CornerMap {
  public:
-  CornerMap(const MaterialMesh& before, const MaterialMesh& after)
-      : before_(before), after_(after), fans_(before, 1), locator_(before) {}
+  CornerMap(const MaterialMesh& before, const MaterialMesh& after, const VertexFans& old_fans,
+            std::vector<int> candidates = {}, bool local = false)
+      : before_(before),
+        after_(after),
+        fans_(old_fans),
+        candidates_(std::move(candidates)),
+        local_(local) {}
 
   OldCorner find(int f, int k) const {
     const int v = after_.F(f, k);
@@ -131,7 +140,22 @@ class CornerMap {
       oc.bary[oc.corner] = 1.0;
       return oc;
     }
-    oc.face = locator_.locate(q);
+    oc.face = -1;
+    if (local_) {
+      double best_min = -std::numeric_limits<double>::infinity();
+      for (const int g : candidates_) {
+        const double m = barycentric(before_, g, q).minCoeff();
+        if (m > best_min) {
+          best_min = m;
+          oc.face = g;
+        }
+      }
+      if (best_min < -1e-9) oc.face = -1;
+    }
+    if (oc.face < 0) {
+      if (!locator_) locator_ = std::make_unique<FaceLocator>(before_);
+      oc.face = locator_->locate(q);
+    }
     oc.bary = barycentric(before_, oc.face, p);
     return oc;
   }
@@ -139,15 +163,66 @@ class CornerMap {
  private:
   const MaterialMesh& before_;
   const MaterialMesh& after_;
-  VertexFans fans_;
-  FaceLocator locator_;
+  const VertexFans& fans_;
+  std::vector<int> candidates_;  ///< sorted old faces
+  bool local_ = false;
+  mutable std::unique_ptr<FaceLocator> locator_;
 };
+
+/// x and v of new node n from its old corner: the old node's state, or interpolated.
+void carry_node(const SheetView& before, const LayerTopology& old_topo, int old_off,
+                const OldCorner& oc, int n, TransferredState& out) {
+  if (oc.corner >= 0) {
+    const int o = old_off + old_topo.corner_node(oc.face, oc.corner);
+    out.x.row(n) = before.x.row(o);
+    out.v.row(n) = before.v.row(o);
+    out.source_node[static_cast<std::size_t>(n)] = o;
+    return;
+  }
+  Vec3 x = Vec3::Zero(), v = Vec3::Zero();
+  for (int j = 0; j < 3; ++j) {
+    const int o = old_off + old_topo.corner_node(oc.face, j);
+    x += oc.bary[j] * before.x.row(o).transpose();
+    v += oc.bary[j] * before.v.row(o).transpose();
+  }
+  out.x.row(n) = x.transpose();
+  out.v.row(n) = v.transpose();
+}
+
+/// Whether the old spring a–b is alive (a pair with no spring counts as alive). The springs
+/// are sorted by (a, b).
+bool alive_between(const std::vector<Spring>& springs, int a, int b) {
+  const auto it = std::lower_bound(
+      springs.begin(), springs.end(), std::make_pair(a, b),
+      [](const Spring& s, const std::pair<int, int>& k) { return std::make_pair(s.a, s.b) < k; });
+  return it == springs.end() || it->a != a || it->b != b || it->alive;
+}
+
+/// The state of spring s of the new model whose upper node has the old corner `oc`.
+bool spring_alive(const SheetView& before, const SheetModel& model, const TransferredState& out,
+                  std::size_t s, const OldCorner& oc) {
+  const Spring& sp = model.springs[s];
+  const std::size_t lu = static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(sp.a)]);
+  const int ou = before.model.node_offset[lu], od = before.model.node_offset[lu + 1];
+  const std::vector<Spring>& old = before.model.springs;
+  if (oc.corner >= 0) {
+    const int sb = out.source_node[static_cast<std::size_t>(sp.b)];
+    return alive_between(old, out.source_node[static_cast<std::size_t>(sp.a)],
+                         sb >= 0 ? sb : od + before.layers[lu + 1].corner_node(oc.face, oc.corner));
+  }
+  bool alive = true;
+  for (int j = 0; j < 3; ++j)
+    alive = alive && alive_between(old, ou + before.layers[lu].corner_node(oc.face, j),
+                                   od + before.layers[lu + 1].corner_node(oc.face, j));
+  return alive;
+}
 
 }  // namespace
 
 TransferredState transfer_state(const SheetView& before, const MaterialMesh& mesh,
                                 const std::vector<LayerTopology>& layers, const SheetModel& model) {
-  const CornerMap corners(before.mesh, mesh);
+  const VertexFans old_fans(before.mesh, 1);
+  const CornerMap corners(before.mesh, mesh, old_fans);
   const int N = model.num_nodes();
   TransferredState out;
   out.x.resize(N, 3);
@@ -160,61 +235,85 @@ TransferredState transfer_state(const SheetView& before, const MaterialMesh& mes
   std::vector<OldCorner> node_corner(static_cast<std::size_t>(N));
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const int off = model.node_offset[l];
-    const int old_off = before.model.node_offset[l];
     const LayerTopology& topo = layers[l];
-    const LayerTopology& old_topo = before.layers[l];
     for (int f = 0; f < mesh.num_faces(); ++f)
       for (int k = 0; k < 3; ++k) {
         const int n = off + topo.corner_node(f, k);
         if (done[static_cast<std::size_t>(n)]) continue;
         done[static_cast<std::size_t>(n)] = 1;
-        const OldCorner oc = corners.find(f, k);
-        node_corner[static_cast<std::size_t>(n)] = oc;
-        if (oc.corner >= 0) {
-          const int o = old_off + old_topo.corner_node(oc.face, oc.corner);
-          out.x.row(n) = before.x.row(o);
-          out.v.row(n) = before.v.row(o);
-          out.source_node[static_cast<std::size_t>(n)] = o;
-        } else {
-          Vec3 x = Vec3::Zero(), v = Vec3::Zero();
-          for (int j = 0; j < 3; ++j) {
-            const int o = old_off + old_topo.corner_node(oc.face, j);
-            x += oc.bary[j] * before.x.row(o).transpose();
-            v += oc.bary[j] * before.v.row(o).transpose();
-          }
-          out.x.row(n) = x.transpose();
-          out.v.row(n) = v.transpose();
-        }
+        node_corner[static_cast<std::size_t>(n)] = corners.find(f, k);
+        carry_node(before, before.layers[l], before.model.node_offset[l],
+                   node_corner[static_cast<std::size_t>(n)], n, out);
       }
   }
 
   // Springs: the old spring between the two old nodes on the same side, or, at a new vertex,
   // alive only where all three springs of the old face were.
-  std::map<std::pair<int, int>, bool> old_alive;
-  for (const Spring& s : before.model.springs) old_alive[{s.a, s.b}] = s.alive;
-  auto alive_between = [&](int a, int b) {
-    const auto it = old_alive.find({a, b});
-    return it == old_alive.end() || it->second;
-  };
+  out.spring_alive.resize(model.springs.size());
+  for (std::size_t s = 0; s < model.springs.size(); ++s)
+    out.spring_alive[s] = spring_alive(before, model, out, s,
+                                       node_corner[static_cast<std::size_t>(model.springs[s].a)])
+                              ? 1
+                              : 0;
+  return out;
+}
+
+TransferredState transfer_state(const SheetView& before, const MaterialMesh& mesh,
+                                const std::vector<LayerTopology>& layers, const SheetModel& model,
+                                const ChangeMap& map) {
+  // The old faces a new vertex can lie in or touch: those at the vertices of the faces that
+  // went.
+  std::vector<int> candidates;
+  for (int g = 0; g < before.mesh.num_faces(); ++g) {
+    if (map.change.new_face[static_cast<std::size_t>(g)] >= 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int v = before.mesh.F(g, k);
+      candidates.insert(candidates.end(), map.old_fans.faces_begin(v), map.old_fans.faces_end(v));
+    }
+  }
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+  const CornerMap corners(before.mesh, mesh, map.old_fans, std::move(candidates), true);
+
+  const int N = model.num_nodes();
+  TransferredState out;
+  out.x.resize(N, 3);
+  out.v.resize(N, 3);
+  out.source_node.assign(static_cast<std::size_t>(N), -1);
+  std::vector<OldCorner> node_corner(static_cast<std::size_t>(N));
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    const int off = model.node_offset[l], old_off = before.model.node_offset[l];
+    const LayerTopology& topo = layers[l];
+    for (int n = 0; n < topo.num_nodes(); ++n) {
+      const int g = off + n;
+      const int o = map.kept[l][static_cast<std::size_t>(n)];
+      if (o >= 0) {
+        out.x.row(g) = before.x.row(old_off + o);
+        out.v.row(g) = before.v.row(old_off + o);
+        out.source_node[static_cast<std::size_t>(g)] = old_off + o;
+        continue;
+      }
+      // The node's first corner in face order: at its vertex, its smallest face.
+      const int v = topo.node_vertex[static_cast<std::size_t>(n)];
+      for (const int* f = map.fans.faces_begin(v); f != map.fans.faces_end(v); ++f) {
+        const int k = mesh.F(*f, 0) == v ? 0 : (mesh.F(*f, 1) == v ? 1 : 2);
+        if (topo.corner_node(*f, k) != n) continue;
+        node_corner[static_cast<std::size_t>(g)] = corners.find(*f, k);
+        break;
+      }
+      carry_node(before, before.layers[l], old_off, node_corner[static_cast<std::size_t>(g)], g,
+                 out);
+    }
+  }
   out.spring_alive.resize(model.springs.size());
   for (std::size_t s = 0; s < model.springs.size(); ++s) {
-    const Spring& sp = model.springs[s];
-    const std::size_t lu =
-        static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(sp.a)]);
-    const int ou = before.model.node_offset[lu], od = before.model.node_offset[lu + 1];
-    const OldCorner& oc = node_corner[static_cast<std::size_t>(sp.a)];
-    bool alive = true;
-    if (oc.corner >= 0) {
-      const int sb = out.source_node[static_cast<std::size_t>(sp.b)];
-      alive =
-          alive_between(out.source_node[static_cast<std::size_t>(sp.a)],
-                        sb >= 0 ? sb : od + before.layers[lu + 1].corner_node(oc.face, oc.corner));
-    } else {
-      for (int j = 0; j < 3; ++j)
-        alive = alive && alive_between(ou + before.layers[lu].corner_node(oc.face, j),
-                                       od + before.layers[lu + 1].corner_node(oc.face, j));
-    }
-    out.spring_alive[s] = alive ? 1 : 0;
+    const int src = map.spring_source[s];
+    out.spring_alive[s] =
+        (src >= 0 ? before.model.springs[static_cast<std::size_t>(src)].alive
+                  : spring_alive(before, model, out, s,
+                                 node_corner[static_cast<std::size_t>(model.springs[s].a)]))
+            ? 1
+            : 0;
   }
   return out;
 }

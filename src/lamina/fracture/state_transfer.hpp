@@ -13,6 +13,8 @@
 #include "lamina/core/types.hpp"
 #include "lamina/mesh/layer_topology.hpp"
 #include "lamina/mesh/material_mesh.hpp"
+#include "lamina/mesh/mesh_change.hpp"
+#include "lamina/mesh/vertex_fans.hpp"
 #include "lamina/physics/sheet_model.hpp"
 
 namespace lamina {
@@ -36,5 +38,23 @@ struct TransferredState {
 /// meshes must cover the same material domain and share stable ids for shared vertices.
 TransferredState transfer_state(const SheetView& before, const MaterialMesh& mesh,
                                 const std::vector<LayerTopology>& layers, const SheetModel& model);
+
+/// What a local update knows of a change: the faces that stayed and the vertices touched
+/// (mesh_change), the nodes that continue (update_layer_topology, per layer), the springs that
+/// continue (update_sheet_model), and the fans of the mesh before and after.
+struct ChangeMap {
+  const MeshChange& change;
+  const std::vector<std::vector<int>>& kept;
+  const std::vector<int>& spring_source;
+  const VertexFans& old_fans;
+  const VertexFans& fans;
+};
+
+/// transfer_state after a local change: nodes and springs that continue are copied, and only
+/// the nodes at touched vertices are looked up, near the change. Gives the same state as the
+/// transfer above.
+TransferredState transfer_state(const SheetView& before, const MaterialMesh& mesh,
+                                const std::vector<LayerTopology>& layers, const SheetModel& model,
+                                const ChangeMap& map);
 
 }  // namespace lamina

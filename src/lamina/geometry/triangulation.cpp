@@ -12,6 +12,7 @@
 #include <CGAL/Mesh_2/Refine_edges_visitor.h>
 #include <CGAL/Mesh_2/Refine_edges_with_clusters.h>
 #include <CGAL/Mesh_2/Refine_faces.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
@@ -41,7 +42,14 @@ struct StableId {
 using VertexBase =
     CGAL::Triangulation_vertex_base_with_info_2<StableId, Kernel,
                                                 CGAL::Delaunay_mesh_vertex_base_2<Kernel>>;
-using FaceBase = CGAL::Delaunay_mesh_face_base_2<Kernel>;
+/// Whether a face's in-domain mark is set. CGAL default-constructs every face it makes, so a
+/// face made by an edit is known to be unmarked, and only those need marking after a cut.
+struct DomainMarked {
+  bool known = false;
+};
+
+using FaceBase = CGAL::Triangulation_face_base_with_info_2<DomainMarked, Kernel,
+                                                           CGAL::Delaunay_mesh_face_base_2<Kernel>>;
 using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
 using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::Exact_predicates_tag>;
 using Cdtp = CGAL::Constrained_triangulation_plus_2<Cdt>;
@@ -277,8 +285,10 @@ struct Triangulation::Impl {
 
   /// In-domain marks by nesting depth: crossing a boundary constraint (outline or hole)
   /// enters or leaves the material, crossing a cut or notch does not. Needs no seed points.
-  void mark_domain() {
-    if (cdt.dimension() < 2) return;
+  /// With `check`, compares instead of marking: true when every face already has its mark.
+  bool mark_domain(bool check = false) {
+    if (cdt.dimension() < 2) return true;
+    bool same = true;
     std::unordered_map<FaceHandle, int, HandleHash> depth;
     depth.reserve(cdt.number_of_faces() * 2 + 8);
     std::deque<FaceHandle> current{cdt.infinite_face()}, next;
@@ -287,7 +297,12 @@ struct Triangulation::Impl {
       while (!current.empty()) {
         const FaceHandle f = current.front();
         current.pop_front();
-        f->set_in_domain(level % 2 == 1);
+        if (check) {
+          same = same && f->info().known && f->is_in_domain() == (level % 2 == 1);
+        } else {
+          f->set_in_domain(level % 2 == 1);
+          f->info().known = true;
+        }
         for (int i = 0; i < 3; ++i) {
           const FaceHandle n = f->neighbor(i);
           if (depth.count(n) != 0) continue;
@@ -309,6 +324,40 @@ struct Triangulation::Impl {
         current.push_back(n);
       }
       next.clear();
+    }
+    return same;
+  }
+
+  /// The in-domain marks of the faces not known to be marked, from their marked neighbours:
+  /// the same across a cut, a notch or an unconstrained edge, the opposite across a boundary.
+  /// Delaunay flips never cross a constraint, so away from the vertices an edit inserted the
+  /// faces CGAL kept keep their marks. Falls back to mark_domain() if some face has no marked
+  /// neighbour to go by.
+  void mark_new_faces() {
+    if (cdt.dimension() < 2) return;
+    std::vector<FaceHandle> pending;
+    for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f)
+      if (!f->info().known) pending.push_back(f);
+    while (!pending.empty()) {
+      std::size_t kept = 0;
+      for (const FaceHandle& f : pending) {
+        bool marked = false;
+        for (int i = 0; i < 3 && !marked; ++i) {
+          const FaceHandle n = f->neighbor(i);
+          if (!n->info().known) continue;
+          const bool wall =
+              f->is_constrained(i) &&
+              edge_mark(f->vertex(Cdtp::cw(i)), f->vertex(Cdtp::ccw(i))).kind == EdgeKind::Boundary;
+          f->set_in_domain(wall != n->is_in_domain());
+          f->info().known = marked = true;
+        }
+        if (!marked) pending[kept++] = f;
+      }
+      if (kept == pending.size()) {
+        mark_domain();
+        return;
+      }
+      pending.resize(kept);
     }
   }
 
@@ -539,6 +588,8 @@ Triangulation& Triangulation::operator=(Triangulation&&) noexcept = default;
 
 int Triangulation::num_layers() const { return impl_->num_layers; }
 
+bool Triangulation::domain_marks_hold() const { return impl_->mark_domain(true); }
+
 void Triangulation::refine(const RefineOptions& options, const SizingField& h) {
   check_options(options, "refine");
   Impl& m = *impl_;
@@ -598,7 +649,16 @@ std::vector<std::int64_t> Triangulation::insert_cut(const Vec2& a, const Vec2& b
   const std::vector<VertexHandle> chain =
       m.insert_segment(end[0], end[1], Mark{layer_mask, EdgeKind::Cut}, snap);
   m.assign_missing_ids();
-  m.mark_domain();
+  // A point put on a boundary edge (a crossing, a snapped end) splits it by a flip across the
+  // edge, which may carry a face CGAL kept to the edge's other side: the faces at the cut's
+  // vertices are marked again with the faces CGAL made.
+  for (const VertexHandle& v : chain) {
+    auto f = m.cdt.incident_faces(v);
+    const auto done = f;
+    do f->info().known = false;
+    while (++f != done);
+  }
+  m.mark_new_faces();
 
   std::vector<std::int64_t> ids;
   ids.reserve(chain.size());
@@ -707,37 +767,55 @@ MaterialMesh Triangulation::extract() const {
   for (auto f = m.cdt.finite_faces_begin(); f != m.cdt.finite_faces_end(); ++f)
     if (f->is_in_domain()) faces.push_back(f);
 
-  // Vertices touching an in-domain face, in stable-id order.
-  std::vector<VertexHandle> verts;
-  std::unordered_map<VertexHandle, int, HandleHash> row;
+  // Vertices touching an in-domain face, in stable-id order: ids are dense, so the vertices
+  // are bucketed by id rather than sorted or hashed.
+  const auto ids = static_cast<std::size_t>(m.next_id);
+  std::vector<VertexHandle> by_id(ids);
   for (const FaceHandle& f : faces)
     for (int k = 0; k < 3; ++k)
-      if (row.emplace(f->vertex(k), 0).second) verts.push_back(f->vertex(k));
-  std::sort(verts.begin(), verts.end(), [](const VertexHandle& a, const VertexHandle& b) {
-    return a->info().value < b->info().value;
-  });
-  mesh.X.resize(static_cast<Eigen::Index>(verts.size()), 2);
-  mesh.vertex_id.resize(verts.size());
-  for (std::size_t i = 0; i < verts.size(); ++i) {
-    row[verts[i]] = static_cast<int>(i);
-    mesh.X(i, 0) = verts[i]->point().x();
-    mesh.X(i, 1) = verts[i]->point().y();
-    mesh.vertex_id[i] = verts[i]->info().value;
+      by_id[static_cast<std::size_t>(f->vertex(k)->info().value)] = f->vertex(k);
+  std::vector<int> row_of(ids, -1);
+  int nv = 0;
+  for (std::size_t id = 0; id < ids; ++id)
+    if (by_id[id] != VertexHandle()) row_of[id] = nv++;
+  mesh.X.resize(nv, 2);
+  mesh.vertex_id.resize(static_cast<std::size_t>(nv));
+  for (std::size_t id = 0; id < ids; ++id) {
+    if (row_of[id] < 0) continue;
+    const Eigen::Index r = row_of[id];
+    mesh.X(r, 0) = by_id[id]->point().x();
+    mesh.X(r, 1) = by_id[id]->point().y();
+    mesh.vertex_id[static_cast<std::size_t>(r)] = static_cast<std::int64_t>(id);
   }
+  const auto row = [&row_of](const VertexHandle& v) {
+    return row_of[static_cast<std::size_t>(v->info().value)];
+  };
 
-  // Faces CCW (as CGAL keeps them), rotated to start at their smallest row, sorted.
-  std::vector<std::array<int, 3>> tris;
-  tris.reserve(faces.size());
-  for (const FaceHandle& f : faces) {
-    std::array<int, 3> t{row[f->vertex(0)], row[f->vertex(1)], row[f->vertex(2)]};
+  // Faces CCW (as CGAL keeps them), rotated to start at their smallest row, sorted: bucketed
+  // by that first row, then each (small) bucket sorted.
+  std::vector<int> start(static_cast<std::size_t>(nv) + 1, 0);
+  std::vector<std::array<int, 3>> tris(faces.size());
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    std::array<int, 3> t{row(faces[i]->vertex(0)), row(faces[i]->vertex(1)),
+                         row(faces[i]->vertex(2))};
     const int first = static_cast<int>(std::min_element(t.begin(), t.end()) - t.begin());
     std::rotate(t.begin(), t.begin() + first, t.end());
-    tris.push_back(t);
+    tris[i] = t;
+    ++start[static_cast<std::size_t>(t[0]) + 1];
   }
-  std::sort(tris.begin(), tris.end());
-  mesh.F.resize(static_cast<Eigen::Index>(tris.size()), 3);
-  for (std::size_t i = 0; i < tris.size(); ++i)
-    for (int k = 0; k < 3; ++k) mesh.F(i, k) = tris[i][k];
+  for (std::size_t v = 0; v + 1 < start.size(); ++v) start[v + 1] += start[v];
+  std::vector<std::array<int, 3>> sorted(tris.size());
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (const auto& t : tris)
+      sorted[static_cast<std::size_t>(fill[static_cast<std::size_t>(t[0])]++)] = t;
+  }
+  for (std::size_t v = 0; v + 1 < start.size(); ++v)
+    std::sort(sorted.begin() + start[v], sorted.begin() + start[v + 1]);
+  mesh.F.resize(static_cast<Eigen::Index>(sorted.size()), 3);
+  for (std::size_t i = 0; i < sorted.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      mesh.F(static_cast<Eigen::Index>(i), k) = sorted[i][static_cast<std::size_t>(k)];
 
   // Constrained edges next to at least one in-domain face, with merged marks. The
   // sub-constraints come with their contexts, so no edge is looked up in CGAL's map.
@@ -759,8 +837,8 @@ MaterialMesh Triangulation::extract() const {
       first = false;
     }
     ConstrainedEdge ce;
-    ce.va = std::min(row.at(va), row.at(vb));
-    ce.vb = std::max(row.at(va), row.at(vb));
+    ce.va = std::min(row(va), row(vb));
+    ce.vb = std::max(row(va), row(vb));
     ce.layer_mask = mark.mask;
     ce.kind = mark.kind;
     mesh.edges.push_back(ce);

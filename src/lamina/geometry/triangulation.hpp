@@ -96,6 +96,10 @@ class Triangulation {
 
   int num_layers() const;
 
+  /// Whether every face's in-domain mark is what marking the whole triangulation from
+  /// scratch gives (a cut marks only the faces around it; tests check it against this).
+  bool domain_marks_hold() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -90,6 +90,102 @@ LayerTopology build_layer_topology(const MaterialMesh& mesh, int layer) {
   return topo;
 }
 
+namespace {
+
+/// Whether the material edge u–v is cut in `layer` (edges are sorted by (va, vb)).
+bool edge_cut_in_layer(const MaterialMesh& mesh, int u, int v, int layer) {
+  const auto key = std::minmax(u, v);
+  const auto it = std::lower_bound(mesh.edges.begin(), mesh.edges.end(), key,
+                                   [](const ConstrainedEdge& e, const std::pair<int, int>& k) {
+                                     return std::make_pair(e.va, e.vb) < k;
+                                   });
+  return it != mesh.edges.end() && it->va == key.first && it->vb == key.second &&
+         is_cut_in_layer(*it, layer);
+}
+
+}  // namespace
+
+LayerTopology update_layer_topology(const LayerTopology& before, const MaterialMesh& mesh,
+                                    const MeshChange& change, const VertexFans& fans, int layer,
+                                    std::vector<int>& kept) {
+  const int nf = mesh.num_faces(), nv = mesh.num_vertices();
+  // The old nodes of each old vertex are consecutive (numbered by vertex first).
+  std::vector<int> old_start(static_cast<std::size_t>(change.old_vertices) + 1, 0);
+  for (int v : before.node_vertex) ++old_start[static_cast<std::size_t>(v) + 1];
+  for (std::size_t v = 0; v + 1 < old_start.size(); ++v) old_start[v + 1] += old_start[v];
+
+  LayerTopology topo;
+  topo.corner_node.resize(nf, 3);
+  topo.node_vertex.reserve(before.node_vertex.size() + 16);
+  kept.clear();
+  kept.reserve(before.node_vertex.size() + 16);
+  std::vector<int> renumber(before.node_vertex.size(), -1);
+  // At a touched vertex: the corners of its fan joined across its edges not cut in the layer
+  // (as build_layer_topology joins them), in wedges numbered by their smallest face.
+  std::vector<int> parent;
+  std::vector<std::pair<int, int>> ends;  // (other end of an edge at v, fan position)
+  for (int v = 0; v < nv; ++v) {
+    if (!change.touched[static_cast<std::size_t>(v)]) {
+      for (int o = old_start[static_cast<std::size_t>(v)];
+           o < old_start[static_cast<std::size_t>(v) + 1]; ++o) {
+        renumber[static_cast<std::size_t>(o)] = topo.num_nodes();
+        kept.push_back(o);
+        topo.node_vertex.push_back(v);
+      }
+      continue;
+    }
+    const int* fan = fans.faces_begin(v);
+    const int d = static_cast<int>(fans.faces_end(v) - fan);
+    parent.resize(static_cast<std::size_t>(d));
+    ends.clear();
+    for (int i = 0; i < d; ++i) {
+      parent[static_cast<std::size_t>(i)] = i;
+      const int f = fan[i];
+      const int k = mesh.F(f, 0) == v ? 0 : (mesh.F(f, 1) == v ? 1 : 2);
+      ends.emplace_back(mesh.F(f, (k + 1) % 3), i);
+      ends.emplace_back(mesh.F(f, (k + 2) % 3), i);
+    }
+    std::sort(ends.begin(), ends.end());
+    auto find = [&parent](int x) {
+      while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)];
+      return x;
+    };
+    for (std::size_t a = 0; a < ends.size();) {
+      std::size_t b = a + 1;
+      while (b < ends.size() && ends[b].first == ends[a].first) ++b;
+      if (b - a > 1 && !edge_cut_in_layer(mesh, v, ends[a].first, layer))
+        for (std::size_t c = a + 1; c < b; ++c) {
+          const int ra = find(ends[a].second), rc = find(ends[c].second);
+          parent[static_cast<std::size_t>(std::max(ra, rc))] = std::min(ra, rc);
+        }
+      a = b;
+    }
+    // The fan is in face order, so a root (the smallest position of its set) is the wedge's
+    // smallest face, and roots come in the order the wedges are numbered.
+    std::vector<int> node_of(static_cast<std::size_t>(d), -1);
+    for (int i = 0; i < d; ++i)
+      if (find(i) == i) {
+        node_of[static_cast<std::size_t>(i)] = topo.num_nodes();
+        kept.push_back(-1);
+        topo.node_vertex.push_back(v);
+      }
+    for (int i = 0; i < d; ++i) {
+      const int f = fan[i];
+      const int k = mesh.F(f, 0) == v ? 0 : (mesh.F(f, 1) == v ? 1 : 2);
+      topo.corner_node(f, k) = node_of[static_cast<std::size_t>(find(i))];
+    }
+  }
+  // Corners at untouched vertices: their faces are old ones, with the same corner order.
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      if (change.touched[static_cast<std::size_t>(mesh.F(f, k))]) continue;
+      const int g = change.old_face[static_cast<std::size_t>(f)];
+      if (g < 0) throw std::logic_error("update_layer_topology: a new face at an untouched vertex");
+      topo.corner_node(f, k) = renumber[static_cast<std::size_t>(before.corner_node(g, k))];
+    }
+  return topo;
+}
+
 int count_fragments(const MaterialMesh& mesh, const LayerTopology& topo) {
   const int nf = mesh.num_faces();
   if (topo.corner_node.rows() != nf)

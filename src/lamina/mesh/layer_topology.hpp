@@ -6,6 +6,8 @@
 
 #include "lamina/core/types.hpp"
 #include "lamina/mesh/material_mesh.hpp"
+#include "lamina/mesh/mesh_change.hpp"
+#include "lamina/mesh/vertex_fans.hpp"
 
 namespace lamina {
 
@@ -19,6 +21,15 @@ struct LayerTopology {
 /// joined, around that vertex, by edges that are not cut in this layer. Nodes are numbered
 /// in order of (vertex, smallest face index in the wedge), so the numbering is canonical.
 LayerTopology build_layer_topology(const MaterialMesh& mesh, int layer);
+
+/// The wedges of `layer` after `change`, from `before` (the wedges of the old mesh): found
+/// again only at the touched vertices, copied and renumbered everywhere else, so the result
+/// equals build_layer_topology(mesh, layer) at a cost of O(|F|) copies. `fans` is of `mesh`.
+/// `kept` gets one entry per node: the node of `before` it continues, or −1 at a touched
+/// vertex.
+LayerTopology update_layer_topology(const LayerTopology& before, const MaterialMesh& mesh,
+                                    const MeshChange& change, const VertexFans& fans, int layer,
+                                    std::vector<int>& kept);
 
 /// Number of connected pieces of the layer's world mesh (faces joined through shared nodes).
 int count_fragments(const MaterialMesh& mesh, const LayerTopology& topo);

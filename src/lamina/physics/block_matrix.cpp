@@ -7,23 +7,38 @@
 namespace lamina {
 
 void BlockMatrix::build_pattern(int n, std::vector<std::pair<int, int>> pairs) {
-  const std::size_t count = pairs.size();
-  pairs.reserve(2 * count + static_cast<std::size_t>(n));
-  for (std::size_t k = 0; k < count; ++k) pairs.emplace_back(pairs[k].second, pairs[k].first);
-  for (int i = 0; i < n; ++i) pairs.emplace_back(i, i);
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  row_start_.assign(static_cast<std::size_t>(n) + 1, 0);
-  col_.resize(pairs.size());
-  diag_.assign(static_cast<std::size_t>(n), -1);
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    ++row_start_[static_cast<std::size_t>(pairs[k].first) + 1];
-    col_[k] = pairs[k].second;
-    if (pairs[k].first == pairs[k].second)
-      diag_[static_cast<std::size_t>(pairs[k].first)] = static_cast<int>(k);
+  // Both directions of every pair and the diagonal, bucketed by row; each (short) row is then
+  // sorted and its repeats dropped. Sorting all pairs at once cost most of a rebuild.
+  const auto un = static_cast<std::size_t>(n);
+  std::vector<int> start(un + 1, 0);
+  for (const auto& [i, j] : pairs) {
+    ++start[static_cast<std::size_t>(i) + 1];
+    ++start[static_cast<std::size_t>(j) + 1];
   }
+  for (std::size_t i = 0; i < un; ++i) start[i + 1] += start[i] + 1;  // + 1: the diagonal
+  std::vector<int> cols(static_cast<std::size_t>(start[un]));
+  std::vector<int> fill(start.begin(), start.end() - 1);
   for (int i = 0; i < n; ++i)
-    row_start_[static_cast<std::size_t>(i) + 1] += row_start_[static_cast<std::size_t>(i)];
+    cols[static_cast<std::size_t>(fill[static_cast<std::size_t>(i)]++)] = i;
+  for (const auto& [i, j] : pairs) {
+    cols[static_cast<std::size_t>(fill[static_cast<std::size_t>(i)]++)] = j;
+    cols[static_cast<std::size_t>(fill[static_cast<std::size_t>(j)]++)] = i;
+  }
+  pairs = {};
+  row_start_.assign(un + 1, 0);
+  col_.clear();
+  col_.reserve(cols.size());
+  diag_.assign(un, -1);
+  for (std::size_t i = 0; i < un; ++i) {
+    const auto b = cols.begin() + start[i], e = cols.begin() + start[i + 1];
+    std::sort(b, e);
+    for (auto it = b; it != e; ++it) {
+      if (it != b && *it == *(it - 1)) continue;
+      if (*it == static_cast<int>(i)) diag_[i] = static_cast<int>(col_.size());
+      col_.push_back(*it);
+    }
+    row_start_[i + 1] = static_cast<int>(col_.size());
+  }
   val_.assign(9 * col_.size(), 0.0);
 }
 

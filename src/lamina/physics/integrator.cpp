@@ -54,8 +54,8 @@ Integrator::Integrator(const SheetModel& model, const AmgOptions& amg) : amg_(am
         pairs.emplace_back(h.nodes[static_cast<std::size_t>(i)],
                            h.nodes[static_cast<std::size_t>(j)]);
   for (const auto& s : model.springs) pairs.emplace_back(s.a, s.b);
-  A_.build_pattern(N, pairs);
-  bend_.build_pattern(N, std::move(pairs));
+  A_.build_pattern(N, std::move(pairs));
+  bend_ = A_;  // the same pattern, all zero
 
   elem_blocks_.resize(model.elements.size());
   std::vector<std::array<int, 3>> elem_nodes(model.elements.size());

@@ -1,7 +1,8 @@
 #include "lamina/physics/sheet_model.hpp"
 
 #include <algorithm>
-#include <map>
+#include <limits>
+#include <tuple>
 #include <utility>
 
 namespace lamina {
@@ -22,41 +23,90 @@ LayerMaterial layer_material(const Scene& scene, int layer) {
 
 namespace {
 
+/// The hinge across edge kf of face f, whose other side is edge kg of face g < f.
+Hinge make_hinge(const MaterialMesh& mesh, const LayerTopology& topo, int offset, double kb, int g,
+                 int kg, int f, int kf) {
+  // Face g saw the edge first: its edge runs (x0, x1) counter-clockwise, x2 opposite.
+  const int x0 = topo.corner_node(g, (kg + 1) % 3), x1 = topo.corner_node(g, (kg + 2) % 3);
+  const int x2 = topo.corner_node(g, kg), x3 = topo.corner_node(f, kf);
+  const auto X = [&](int face, int corner) -> Vec2 { return mesh.X.row(mesh.F(face, corner)); };
+  Hinge h;
+  h.nodes = {offset + x0, offset + x1, offset + x2, offset + x3};
+  h.Q = hinge_matrix(X(g, (kg + 1) % 3), X(g, (kg + 2) % 3), X(g, kg), X(f, kf));
+  h.stiffness = kb;
+  return h;
+}
+
+/// A face side (edge kf of face f) with the sorted node pair of its edge in one layer.
+struct NodeSide {
+  int a = 0, b = 0, f = 0, k = 0;
+  bool operator<(const NodeSide& o) const {
+    return std::tie(a, b, f, k) < std::tie(o.a, o.b, o.f, o.k);
+  }
+};
+
+NodeSide node_side(const LayerTopology& topo, int f, int k) {
+  const auto ab = std::minmax(topo.corner_node(f, (k + 1) % 3), topo.corner_node(f, (k + 2) % 3));
+  return {ab.first, ab.second, f, k};
+}
+
+/// The hinges among `sides`: two sides whose edges join the same two nodes of the layer (an
+/// edge not cut in it) make one, paired in (face, corner) order, and the hinges come ordered
+/// by their second side. Sides of a node pair seen more than twice pair up two by two.
+std::vector<HingeSides> pair_sides(std::vector<NodeSide> sides, int layer) {
+  std::sort(sides.begin(), sides.end());
+  std::vector<HingeSides> out;
+  for (std::size_t i = 0; i + 1 < sides.size();) {
+    if (sides[i].a == sides[i + 1].a && sides[i].b == sides[i + 1].b) {
+      out.push_back({layer, sides[i].f, sides[i].k, sides[i + 1].f, sides[i + 1].k});
+      i += 2;
+    } else {
+      ++i;
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const HingeSides& x, const HingeSides& y) {
+    return std::tie(x.face1, x.corner1) < std::tie(y.face1, y.corner1);
+  });
+  return out;
+}
+
 /// Interior edges of a layer's world mesh: (face, corner) pairs across edges whose two
 /// corners map to the same nodes in this layer, i.e. edges not cut in the layer.
-void add_layer_hinges(const MaterialMesh& mesh, const LayerTopology& topo, int offset, double kb,
-                      std::vector<Hinge>& hinges) {
-  // Key: the edge's node pair (sorted); value: (face, local index of the opposite corner).
-  std::map<std::pair<int, int>, std::pair<int, int>> open;
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const int a = topo.corner_node(f, (k + 1) % 3), b = topo.corner_node(f, (k + 2) % 3);
-      const auto key = std::minmax(a, b);
-      auto it = open.find(key);
-      if (it == open.end()) {
-        open.emplace(key, std::make_pair(f, k));
-        continue;
-      }
-      const int g = it->second.first, kg = it->second.second;
-      open.erase(it);
-      // Face g saw the edge first: its edge runs (x0, x1) counter-clockwise, x2 opposite.
-      const int x0 = topo.corner_node(g, (kg + 1) % 3), x1 = topo.corner_node(g, (kg + 2) % 3);
-      const int x2 = topo.corner_node(g, kg), x3 = topo.corner_node(f, k);
-      const auto X = [&](int face, int corner) -> Vec2 { return mesh.X.row(mesh.F(face, corner)); };
-      Hinge h;
-      h.nodes = {offset + x0, offset + x1, offset + x2, offset + x3};
-      h.Q = hinge_matrix(X(g, (kg + 1) % 3), X(g, (kg + 2) % 3), X(g, kg), X(f, k));
-      h.stiffness = kb;
-      hinges.push_back(h);
-    }
+void add_layer_hinges(const MaterialMesh& mesh, const LayerTopology& topo, int layer, int offset,
+                      double kb, std::vector<Hinge>& hinges, std::vector<HingeSides>& sides) {
+  std::vector<NodeSide> all;
+  all.reserve(3 * static_cast<std::size_t>(mesh.num_faces()));
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) all.push_back(node_side(topo, f, k));
+  for (const HingeSides& hs : pair_sides(std::move(all), layer)) {
+    hinges.push_back(
+        make_hinge(mesh, topo, offset, kb, hs.face0, hs.corner0, hs.face1, hs.corner1));
+    sides.push_back(hs);
   }
 }
 
-}  // namespace
+/// The node pairs of the springs between layers `up` and `down` at vertex v, sorted.
+void vertex_springs(const MaterialMesh& mesh, const VertexFans& fans, const LayerTopology& up,
+                    const LayerTopology& down, int ou, int od, int v,
+                    std::vector<std::pair<int, int>>& pairs) {
+  const std::size_t first = pairs.size();
+  for (const int* f = fans.faces_begin(v); f != fans.faces_end(v); ++f) {
+    const int k = mesh.F(*f, 0) == v ? 0 : (mesh.F(*f, 1) == v ? 1 : 2);
+    pairs.emplace_back(ou + up.corner_node(*f, k), od + down.corner_node(*f, k));
+  }
+  std::sort(pairs.begin() + static_cast<std::ptrdiff_t>(first), pairs.end());
+  pairs.erase(std::unique(pairs.begin() + static_cast<std::ptrdiff_t>(first), pairs.end()),
+              pairs.end());
+}
 
-SheetModel build_sheet_model(const Scene& scene, const MaterialMesh& mesh,
-                             const std::vector<LayerTopology>& layers) {
-  SheetModel model;
+/// Node offsets, node vertices and layers, materials: what both builds start from. The
+/// model's other arrays are emptied (keeping their storage).
+void model_nodes(const Scene& scene, const std::vector<LayerTopology>& layers, SheetModel& model) {
+  model.materials.clear();
+  model.elements.clear();
+  model.hinges.clear();
+  model.hinge_sides.clear();
+  model.springs.clear();
   const int L = static_cast<int>(layers.size());
   model.node_offset.assign(static_cast<std::size_t>(L) + 1, 0);
   for (int l = 0; l < L; ++l) {
@@ -72,12 +122,26 @@ SheetModel build_sheet_model(const Scene& scene, const MaterialMesh& mesh,
   for (int l = 0; l < L; ++l) {
     const int off = model.node_offset[static_cast<std::size_t>(l)];
     const LayerTopology& topo = layers[static_cast<std::size_t>(l)];
-    const LayerMaterial& lm = model.materials[static_cast<std::size_t>(l)];
     for (int n = 0; n < topo.num_nodes(); ++n) {
       model.node_vertex[static_cast<std::size_t>(off + n)] =
           topo.node_vertex[static_cast<std::size_t>(n)];
       model.node_layer[static_cast<std::size_t>(off + n)] = l;
     }
+  }
+}
+
+}  // namespace
+
+SheetModel build_sheet_model(const Scene& scene, const MaterialMesh& mesh,
+                             const std::vector<LayerTopology>& layers) {
+  SheetModel model;
+  model_nodes(scene, layers, model);
+  const int L = static_cast<int>(layers.size());
+  model.elements.reserve(static_cast<std::size_t>(L) * static_cast<std::size_t>(mesh.num_faces()));
+  for (int l = 0; l < L; ++l) {
+    const int off = model.node_offset[static_cast<std::size_t>(l)];
+    const LayerTopology& topo = layers[static_cast<std::size_t>(l)];
+    const LayerMaterial& lm = model.materials[static_cast<std::size_t>(l)];
     for (int f = 0; f < mesh.num_faces(); ++f) {
       MembraneElement e;
       e.layer = l;
@@ -90,7 +154,7 @@ SheetModel build_sheet_model(const Scene& scene, const MaterialMesh& mesh,
       for (int n : e.nodes) model.mass[static_cast<std::size_t>(n)] += m3;
       model.elements.push_back(e);
     }
-    add_layer_hinges(mesh, topo, off, lm.bending, model.hinges);
+    add_layer_hinges(mesh, topo, l, off, lm.bending, model.hinges, model.hinge_sides);
   }
   // Springs between adjacent layers: the corners of one face at one vertex pair their nodes.
   for (int l = 0; l + 1 < L; ++l) {
@@ -109,6 +173,160 @@ SheetModel build_sheet_model(const Scene& scene, const MaterialMesh& mesh,
           Spring{a, b, scene.sheet.layer_gap, scene.sheet.spring_stiffness, true});
   }
   return model;
+}
+
+void update_sheet_model(const SheetModel& before, const Scene& scene, const MaterialMesh& mesh,
+                        const std::vector<LayerTopology>& layers, const MeshChange& change,
+                        const std::vector<std::vector<int>>& kept, const VertexFans& fans,
+                        std::vector<int>& spring_source, SheetModel& model) {
+  model_nodes(scene, layers, model);
+  const int L = static_cast<int>(layers.size());
+  const int nf = mesh.num_faces();
+  // Room to grow by an eighth, so that the cuts of many frames fit in the storage reused.
+  auto reserve = [](auto& v, std::size_t n) {
+    if (v.capacity() < n) v.reserve(n + n / 8);
+  };
+  reserve(model.elements, static_cast<std::size_t>(L) * static_cast<std::size_t>(nf));
+  reserve(model.hinges, before.hinges.size() + 64);
+  reserve(model.hinge_sides, before.hinges.size() + 64);
+  reserve(model.springs, before.springs.size() + 64);
+  const int nf_old = static_cast<int>(before.elements.size()) / std::max(before.num_layers(), 1);
+  const auto touched = [&change](int v) {
+    return change.touched[static_cast<std::size_t>(v)] != 0;
+  };
+  // Per layer, the new number of every old node that continues (−1 for the others).
+  std::vector<std::vector<int>> renumber(static_cast<std::size_t>(L));
+  for (int l = 0; l < L; ++l) {
+    const auto lu = static_cast<std::size_t>(l);
+    renumber[lu].assign(
+        static_cast<std::size_t>(before.node_offset[lu + 1] - before.node_offset[lu]), -1);
+    for (std::size_t n = 0; n < kept[lu].size(); ++n)
+      if (kept[lu][n] >= 0)
+        renumber[lu][static_cast<std::size_t>(kept[lu][n])] = static_cast<int>(n);
+  }
+
+  for (int l = 0; l < L; ++l) {
+    const auto lu = static_cast<std::size_t>(l);
+    const int off = model.node_offset[lu], old_off = before.node_offset[lu];
+    const LayerTopology& topo = layers[lu];
+    const LayerMaterial& lm = model.materials[lu];
+    // Elements: the rest state of a face that stayed is the old one, bit for bit.
+    for (int f = 0; f < nf; ++f) {
+      const int g = change.old_face[static_cast<std::size_t>(f)];
+      if (g >= 0) {
+        model.elements.push_back(
+            before.elements[lu * static_cast<std::size_t>(nf_old) + static_cast<std::size_t>(g)]);
+      } else {
+        model.elements.emplace_back();
+        model.elements.back().rest =
+            membrane_rest(mesh.X.row(mesh.F(f, 0)), mesh.X.row(mesh.F(f, 1)),
+                          mesh.X.row(mesh.F(f, 2)), lm.elastic);
+      }
+      MembraneElement& e = model.elements.back();
+      e.layer = l;
+      e.face = f;
+      for (int k = 0; k < 3; ++k)
+        e.nodes[static_cast<std::size_t>(k)] = off + topo.corner_node(f, k);
+    }
+    // Masses: a node that continues has the same faces, so the same sum; the others add
+    // their faces' shares in face order, as build_sheet_model does.
+    for (std::size_t n = 0; n < kept[lu].size(); ++n)
+      if (kept[lu][n] >= 0)
+        model.mass[static_cast<std::size_t>(off) + n] =
+            before.mass[static_cast<std::size_t>(old_off + kept[lu][n])];
+    for (int f = 0; f < nf; ++f) {
+      const MembraneElement& e =
+          model.elements[lu * static_cast<std::size_t>(nf) + static_cast<std::size_t>(f)];
+      const double m3 = lm.density * lm.elastic.thickness * e.rest.area / 3.0;
+      for (int k = 0; k < 3; ++k)
+        if (touched(mesh.F(f, k)))
+          model.mass[static_cast<std::size_t>(e.nodes[static_cast<std::size_t>(k)])] += m3;
+    }
+
+    // Hinges whose edge has no touched end and whose faces stayed are the old ones; the
+    // sides at touched vertices pair up again.
+    std::vector<NodeSide> open;
+    for (int v = 0; v < mesh.num_vertices(); ++v) {
+      if (!touched(v)) continue;
+      for (const int* f = fans.faces_begin(v); f != fans.faces_end(v); ++f)
+        for (int k = 0; k < 3; ++k) {
+          const int a = mesh.F(*f, (k + 1) % 3), b = mesh.F(*f, (k + 2) % 3);
+          // Each side once: from its first touched end.
+          const int first_touched = touched(a) ? a : b;
+          if ((touched(a) || touched(b)) && first_touched == v)
+            open.push_back(node_side(topo, *f, k));
+        }
+    }
+    const std::vector<HingeSides> made = pair_sides(std::move(open), l);
+    // Both are ordered by their second side: merged in that order.
+    auto key = [](const HingeSides& x) { return std::make_pair(x.face1, x.corner1); };
+    std::size_t j = 0;
+    auto add_made_before = [&](const std::pair<int, int>& limit) {
+      for (; j < made.size() && key(made[j]) < limit; ++j) {
+        const HingeSides& hs = made[j];
+        model.hinges.push_back(
+            make_hinge(mesh, topo, off, lm.bending, hs.face0, hs.corner0, hs.face1, hs.corner1));
+        model.hinge_sides.push_back(hs);
+      }
+    };
+    for (std::size_t h = 0; h < before.hinges.size(); ++h) {
+      const HingeSides& hs = before.hinge_sides[h];
+      if (hs.layer != l) continue;
+      const int g = change.new_face[static_cast<std::size_t>(hs.face0)];
+      const int f = change.new_face[static_cast<std::size_t>(hs.face1)];
+      if (g < 0 || f < 0 || touched(mesh.F(g, (hs.corner0 + 1) % 3)) ||
+          touched(mesh.F(g, (hs.corner0 + 2) % 3)))
+        continue;
+      add_made_before({f, hs.corner1});
+      model.hinges.push_back(before.hinges[h]);
+      model.hinges.back().nodes = {off + topo.corner_node(g, (hs.corner0 + 1) % 3),
+                                   off + topo.corner_node(g, (hs.corner0 + 2) % 3),
+                                   off + topo.corner_node(g, hs.corner0),
+                                   off + topo.corner_node(f, hs.corner1)};
+      model.hinge_sides.push_back({l, g, hs.corner0, f, hs.corner1});
+    }
+    add_made_before({std::numeric_limits<int>::max(), 0});
+  }
+
+  // Springs, vertex by vertex (the order they are sorted in): copied at untouched vertices.
+  spring_source.clear();
+  std::size_t s_old = 0;
+  for (int l = 0; l + 1 < L; ++l) {
+    const auto lu = static_cast<std::size_t>(l);
+    const LayerTopology& up = layers[lu];
+    const LayerTopology& down = layers[lu + 1];
+    const int ou = model.node_offset[lu], od = model.node_offset[lu + 1];
+    const int old_ou = before.node_offset[lu], old_od = before.node_offset[lu + 1];
+    std::vector<std::pair<int, int>> pairs;
+    for (int v = 0; v < mesh.num_vertices(); ++v) {
+      if (touched(v)) {
+        // The old springs at v are skipped; the new ones found from the corners at v.
+        while (s_old < before.springs.size() &&
+               before.springs[s_old].a < before.node_offset[lu + 1] &&
+               before.node_vertex[static_cast<std::size_t>(before.springs[s_old].a)] == v)
+          ++s_old;
+        pairs.clear();
+        vertex_springs(mesh, fans, up, down, ou, od, v, pairs);
+        for (const auto& [a, b] : pairs) {
+          model.springs.push_back(
+              Spring{a, b, scene.sheet.layer_gap, scene.sheet.spring_stiffness, true});
+          spring_source.push_back(-1);
+        }
+        continue;
+      }
+      while (s_old < before.springs.size() &&
+             before.springs[s_old].a < before.node_offset[lu + 1] &&
+             before.node_vertex[static_cast<std::size_t>(before.springs[s_old].a)] == v) {
+        const Spring& sp = before.springs[s_old];
+        model.springs.push_back(
+            Spring{ou + renumber[lu][static_cast<std::size_t>(sp.a - old_ou)],
+                   od + renumber[lu + 1][static_cast<std::size_t>(sp.b - old_od)],
+                   scene.sheet.layer_gap, scene.sheet.spring_stiffness, true});
+        spring_source.push_back(static_cast<int>(s_old));
+        ++s_old;
+      }
+    }
+  }
 }
 
 }  // namespace lamina

@@ -8,6 +8,8 @@
 
 #include "lamina/mesh/layer_topology.hpp"
 #include "lamina/mesh/material_mesh.hpp"
+#include "lamina/mesh/mesh_change.hpp"
+#include "lamina/mesh/vertex_fans.hpp"
 #include "lamina/physics/bending.hpp"
 #include "lamina/physics/membrane.hpp"
 #include "lamina/physics/spring.hpp"
@@ -32,13 +34,22 @@ struct MembraneElement {
   MembraneRest rest;
 };
 
+/// Where a hinge lies in the material mesh: its two faces and, in each, the corner opposite
+/// the hinge's edge. The first face is the smaller; the hinge's edge runs along it.
+struct HingeSides {
+  int layer = 0;
+  int face0 = 0, corner0 = 0;
+  int face1 = 0, corner1 = 0;
+};
+
 struct SheetModel {
   std::vector<int> node_offset;           ///< |layers|+1
   std::vector<int> node_vertex;           ///< |N| material vertex of each global node
   std::vector<int> node_layer;            ///< |N|
   std::vector<LayerMaterial> materials;   ///< per layer
   std::vector<MembraneElement> elements;  ///< layer-major: layer L, face f at L·|F| + f
-  std::vector<Hinge> hinges;
+  std::vector<Hinge> hinges;              ///< per layer, ordered by (face1, corner1)
+  std::vector<HingeSides> hinge_sides;    ///< |hinges|
   std::vector<Spring> springs;
   std::vector<double> mass;  ///< |N| lumped ρ·d·A/3 per corner, kg
 
@@ -54,5 +65,18 @@ LayerMaterial layer_material(const Scene& scene, int layer);
 /// they all start alive, and the caller carries broken ones over a topology change.
 SheetModel build_sheet_model(const Scene& scene, const MaterialMesh& mesh,
                              const std::vector<LayerTopology>& layers);
+
+/// The model after a topology change, from the model before it: elements, hinges and springs
+/// that lie only on untouched vertices are copied (their rest quantities too) and renumbered,
+/// the rest is built; the result equals build_sheet_model(scene, mesh, layers). `kept` holds
+/// per layer what update_layer_topology gave; `fans` is of `mesh`. `spring_source` gets, per
+/// spring, the spring of `before` it continues, or −1 for one at a touched vertex. The model
+/// is written into `model` (which must not be `before`), reusing its storage: a sheet of 10 K
+/// triangles holds megabytes of elements and hinges, and memory fresh from the system costs
+/// more to touch than the copy itself.
+void update_sheet_model(const SheetModel& before, const Scene& scene, const MaterialMesh& mesh,
+                        const std::vector<LayerTopology>& layers, const MeshChange& change,
+                        const std::vector<std::vector<int>>& kept, const VertexFans& fans,
+                        std::vector<int>& spring_source, SheetModel& model);
 
 }  // namespace lamina

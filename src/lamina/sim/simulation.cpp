@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <set>
 
 #include "lamina/core/error.hpp"
@@ -122,6 +123,7 @@ Simulation::Simulation(Scene scene, const CheckpointData* from)
     op.sizing = initial_sizing(scene_);
     apply(op);
   }
+  mesh_ = triangulation_.extract();
   rebuild_sheet();
   rebuild_solvers();
 
@@ -248,10 +250,11 @@ CheckpointData Simulation::checkpoint(const std::string& scene_hash) const {
 }
 
 void Simulation::rebuild_sheet() {
-  mesh_ = triangulation_.extract();
+  const int num_layers = static_cast<int>(scene_.sheet.layers.size());
+  fans_ = std::make_unique<VertexFans>(mesh_, num_layers);
   layers_.clear();
   fracture_fields_.clear();
-  for (int l = 0; l < static_cast<int>(scene_.sheet.layers.size()); ++l) {
+  for (int l = 0; l < num_layers; ++l) {
     layers_.push_back(build_layer_topology(mesh_, l));
     fracture_fields_.push_back(layer_fracture_fields(
         mesh_, scene_.layer_material(l), toughness_texture_[static_cast<std::size_t>(l)],
@@ -281,15 +284,47 @@ void Simulation::carry_state_over() {
   // The sheet before the change, then the new one, then the state carried across.
   const MaterialMesh old_mesh = std::move(mesh_);
   const std::vector<LayerTopology> old_layers = std::move(layers_);
-  const SheetModel old_model = std::move(model_);
+  const std::vector<LayerFractureFields> old_fields = std::move(fracture_fields_);
+  SheetModel old_model = std::move(model_);
+  const std::unique_ptr<const VertexFans> old_fans = std::move(fans_);
   const Points3 old_x = std::move(state_.x), old_v = std::move(state_.v);
-  rebuild_sheet();
-  TransferredState moved = transfer_state(SheetView{old_mesh, old_layers, old_model, old_x, old_v},
-                                          mesh_, layers_, model_);
+  const SheetView before{old_mesh, old_layers, old_model, old_x, old_v};
+  mesh_ = triangulation_.extract();
+  // A change that keeps every old vertex (a cut, a refinement) is carried over locally: what
+  // lies only at untouched vertices is copied, the rest built again, with the same result
+  // as building it all. Removing vertices (coarsening) renumbers them: all is built again.
+  const std::optional<MeshChange> change = mesh_change(old_mesh, mesh_);
+  TransferredState moved;
+  kept_.clear();
+  if (!change) {
+    rebuild_sheet();
+    moved = transfer_state(before, mesh_, layers_, model_);
+  } else {
+    const int num_layers = static_cast<int>(old_layers.size());
+    fans_ = std::make_unique<VertexFans>(mesh_, num_layers);
+    std::vector<std::vector<int>> kept(static_cast<std::size_t>(num_layers));
+    for (int l = 0; l < num_layers; ++l) {
+      const auto lu = static_cast<std::size_t>(l);
+      layers_.push_back(update_layer_topology(old_layers[lu], mesh_, *change, *fans_, l, kept[lu]));
+      fracture_fields_.push_back(
+          update_fracture_fields(old_fields[lu], mesh_, *change, scene_.layer_material(l),
+                                 toughness_texture_[lu], angle_texture_[lu]));
+    }
+    std::vector<int> spring_source;
+    update_sheet_model(old_model, scene_, mesh_, layers_, *change, kept, *fans_, spring_source,
+                       spare_model_);
+    model_ = std::move(spare_model_);
+    element_corners_.clear();
+    for (const MembraneElement& el : model_.elements) element_corners_.push_back(el.nodes);
+    moved = transfer_state(before, mesh_, layers_, model_,
+                           ChangeMap{*change, kept, spring_source, *old_fans, *fans_});
+    kept_ = std::move(kept);
+  }
   state_.x = std::move(moved.x);
   state_.v = std::move(moved.v);
   for (std::size_t k = 0; k < model_.springs.size(); ++k)
     model_.springs[k].alive = moved.spring_alive[k] != 0;
+  spare_model_ = std::move(old_model);  // its storage, for the next change
   resolve_handles();
 }
 
@@ -303,6 +338,44 @@ std::vector<NodeFracture> Simulation::fracture_tests(int layer, const VertexFans
                         scene_.fracture.criterion);
 }
 
+void Simulation::retest_nodes(int layer, std::vector<char>& stale,
+                              std::vector<NodeFracture>& tests) const {
+  const auto lu = static_cast<std::size_t>(layer);
+  const LayerTopology& topo = layers_[lu];
+  const LayerFractureFields& fields = fracture_fields_[lu];
+  const double thickness = model_.materials[lu].elastic.thickness;
+  for (int n = 0; n < topo.num_nodes(); ++n) {
+    if (!stale[static_cast<std::size_t>(n)]) continue;
+    const Mat2 sep = node_separation_tensor(mesh_, topo, *fans_, model_, state_.x, layer,
+                                            fields.transform, thickness, n);
+    tests[static_cast<std::size_t>(n)] = evaluate_node(
+        mesh_, topo, *fans_, layer, sep, fields.toughness, scene_.fracture.criterion, n);
+    stale[static_cast<std::size_t>(n)] = 0;
+  }
+}
+
+void Simulation::carry_tests_over(std::vector<std::vector<NodeFracture>>& tests,
+                                  std::vector<std::vector<char>>& stale) const {
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    const auto nn = static_cast<std::size_t>(layers_[l].num_nodes());
+    if (kept_.empty()) {  // the sheet was built again: every node is tested again
+      tests[l].assign(nn, NodeFracture{});
+      stale[l].assign(nn, 1);
+      continue;
+    }
+    std::vector<NodeFracture> carried(nn);
+    std::vector<char> again(nn, 1);
+    for (std::size_t n = 0; n < nn; ++n) {
+      const int o = kept_[l][n];
+      if (o < 0 || stale[l][static_cast<std::size_t>(o)]) continue;
+      carried[n] = std::move(tests[l][static_cast<std::size_t>(o)]);
+      again[n] = 0;
+    }
+    tests[l] = std::move(carried);
+    stale[l] = std::move(again);
+  }
+}
+
 void Simulation::remesh(FrameStats& stats) {
   const MeshOptions& mo = scene_.mesh;
   const int num_layers = static_cast<int>(layers_.size());
@@ -311,7 +384,7 @@ void Simulation::remesh(FrameStats& stats) {
   std::vector<Vec2> seeds, keep_seeds;
   MeshOptions keep_options = mo;  // what coarsening must leave fine
   keep_options.refine_fraction = kCoarsenHysteresis * mo.refine_fraction;
-  const VertexFans fans(mesh_, num_layers);
+  const VertexFans& fans = *fans_;
   for (int l = 0; l < num_layers; ++l) {
     const auto lu = static_cast<std::size_t>(l);
     const std::vector<NodeFracture> tests = fracture_tests(l, fans);
@@ -377,20 +450,28 @@ void Simulation::fracture(FrameStats& stats) {
   std::set<std::pair<int, std::int64_t>> refused;
   const int num_layers = static_cast<int>(layers_.size());
   bool changed = false;  // the sheet was rebuilt (also by a cut that separated nothing)
+  // Every node's test, kept from one cut to the next: after a cut only the nodes at the
+  // vertices it touched and those beside the nodes relaxation moved are tested again
+  // (`stale`); the others would give the same test bit for bit.
+  std::vector<std::vector<NodeFracture>> tests(static_cast<std::size_t>(num_layers));
+  std::vector<std::vector<char>> stale(static_cast<std::size_t>(num_layers));
+  for (int l = 0; l < num_layers; ++l) {
+    tests[static_cast<std::size_t>(l)] = fracture_tests(l, *fans_);
+    stale[static_cast<std::size_t>(l)].assign(tests[static_cast<std::size_t>(l)].size(), 0);
+  }
   while (stats.new_cuts < fo.max_cuts_per_frame) {
     // The strongest node over threshold, over all layers.
     int best_layer = -1, best_node = -1;
     NodeFracture best;
-    const VertexFans fans(mesh_, num_layers);
     for (int l = 0; l < num_layers; ++l) {
       const auto lu = static_cast<std::size_t>(l);
-      std::vector<NodeFracture> nodes = fracture_tests(l, fans);
+      retest_nodes(l, stale[lu], tests[lu]);
       for (int n = 0; n < layers_[lu].num_nodes(); ++n) {
-        NodeFracture& nf = nodes[static_cast<std::size_t>(n)];
+        const NodeFracture& nf = tests[lu][static_cast<std::size_t>(n)];
         if (!(nf.ratio > 1.0) || !(nf.ratio > best.ratio)) continue;
         const int v = layers_[lu].node_vertex[static_cast<std::size_t>(n)];
         if (refused.count({l, mesh_.vertex_id[static_cast<std::size_t>(v)]})) continue;
-        best = std::move(nf);
+        best = nf;
         best_layer = l;
         best_node = n;
       }
@@ -427,6 +508,7 @@ void Simulation::fracture(FrameStats& stats) {
     const std::int64_t vertex_id = mesh_.vertex_id[static_cast<std::size_t>(vertex)];
     const std::vector<std::int64_t> ids = change_topology(ops);
     changed = true;
+    carry_tests_over(tests, stale);
     if (layers_[layer_index].num_nodes() == nodes_before) {
       refused.insert({best_layer, vertex_id});
       continue;
@@ -460,6 +542,16 @@ void Simulation::fracture(FrameStats& stats) {
     ro.dt = scene_.time.dt();
     const RelaxReport rr = relax_stress(model_, free, state_.x, ro);
     stats.relax_iterations += rr.pcg_iterations;
+    // The faces at a node that moved have other stresses: their nodes are tested again.
+    const int off = model_.node_offset[layer_index];
+    const std::size_t nf = static_cast<std::size_t>(mesh_.num_faces());
+    for (std::size_t f = 0; f < nf; ++f) {
+      const auto& en = model_.elements[layer_index * nf + f].nodes;
+      if (!free[static_cast<std::size_t>(en[0])] && !free[static_cast<std::size_t>(en[1])] &&
+          !free[static_cast<std::size_t>(en[2])])
+        continue;
+      for (int n : en) stale[layer_index][static_cast<std::size_t>(n - off)] = 1;
+    }
   }
   if (!changed) return;
 

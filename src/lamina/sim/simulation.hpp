@@ -79,7 +79,7 @@ class Simulation {
   std::vector<std::int64_t> apply(const TopologyOp& op);
   /// A Coarsen op on the triangulation, without logging it.
   CoarsenResult coarsen(const TopologyOp& op);
-  /// Mesh, wedges, model and per-face fracture fields from the triangulation.
+  /// Fans, wedges, model and per-face fracture fields of mesh_, all built from scratch.
   void rebuild_sheet();
   /// The solve structures (integrator, limiter) for the current model.
   void rebuild_solvers();
@@ -102,6 +102,12 @@ class Simulation {
   /// The fracture test of every node of `layer` in the current state (separation tensors
   /// from its stress, its fields and its criterion); `fans` is of mesh_.
   std::vector<NodeFracture> fracture_tests(int layer, const VertexFans& fans) const;
+  /// Tests again the nodes of `layer` flagged in `stale` (clearing the flags).
+  void retest_nodes(int layer, std::vector<char>& stale, std::vector<NodeFracture>& tests) const;
+  /// After a topology change: the tests of the nodes that continue (kept_) move to their new
+  /// numbers; the others, and the ones still stale, are flagged to be tested again.
+  void carry_tests_over(std::vector<std::vector<NodeFracture>>& tests,
+                        std::vector<std::vector<char>>& stale) const;
   void restore(const CheckpointData& c);
   /// Node n's world position at t = 0 (its layer offset along the sheet normal included).
   Vec3 rest_position(int node) const;
@@ -128,6 +134,12 @@ class Simulation {
   MaterialMesh mesh_;
   std::vector<LayerTopology> layers_;
   SheetModel model_;
+  SheetModel spare_model_;
+  /// Per layer and node, the node it continues from before the last change (−1 at a touched
+  /// vertex); empty when that change built the sheet again.
+  std::vector<std::vector<int>>
+      kept_;  ///< the model before the last change: storage for the next one
+  std::unique_ptr<VertexFans> fans_;                 ///< of mesh_
   std::vector<std::array<int, 3>> element_corners_;  ///< model_'s element nodes, for contact
   std::unique_ptr<Integrator> integrator_;
   std::unique_ptr<StrainLimiter> limiter_;
