@@ -210,19 +210,27 @@ void update_sheet_model(const SheetModel& before, const Scene& scene, const Mate
     const int off = model.node_offset[lu], old_off = before.node_offset[lu];
     const LayerTopology& topo = layers[lu];
     const LayerMaterial& lm = model.materials[lu];
-    // Elements: the rest state of a face that stayed is the old one, bit for bit.
-    for (int f = 0; f < nf; ++f) {
+    // Elements: the rest state of a face that stayed is the old one, bit for bit. Faces that
+    // stayed come in long runs of consecutive old faces, copied a run at a time.
+    const auto old_first = before.elements.begin() + static_cast<std::ptrdiff_t>(lu) * nf_old;
+    for (int f = 0; f < nf;) {
       const int g = change.old_face[static_cast<std::size_t>(f)];
-      if (g >= 0) {
-        model.elements.push_back(
-            before.elements[lu * static_cast<std::size_t>(nf_old) + static_cast<std::size_t>(g)]);
-      } else {
+      if (g < 0) {
         model.elements.emplace_back();
         model.elements.back().rest =
             membrane_rest(mesh.X.row(mesh.F(f, 0)), mesh.X.row(mesh.F(f, 1)),
                           mesh.X.row(mesh.F(f, 2)), lm.elastic);
+        ++f;
+        continue;
       }
-      MembraneElement& e = model.elements.back();
+      int run = 1;
+      while (f + run < nf && change.old_face[static_cast<std::size_t>(f + run)] == g + run) ++run;
+      model.elements.insert(model.elements.end(), old_first + g, old_first + g + run);
+      f += run;
+    }
+    for (int f = 0; f < nf; ++f) {
+      MembraneElement& e =
+          model.elements[lu * static_cast<std::size_t>(nf) + static_cast<std::size_t>(f)];
       e.layer = l;
       e.face = f;
       for (int k = 0; k < 3; ++k)

@@ -14,6 +14,7 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
                    {"dynamics", s.dynamics_ms},
                    {"fracture", s.fracture_ms},
                    {"output", s.output_ms}};
+  j["fracture_split_ms"] = {{"cut_loop", s.cut_loop_ms}, {"after_cuts", s.after_cuts_ms}};
   j["triangles"] = s.triangles;
   j["vertices"] = s.vertices;
   j["nodes"] = s.nodes;

@@ -26,6 +26,9 @@ struct FrameStats {
   double time = 0.0;
   double wall_ms = 0.0;
   double remesh_ms = 0.0, dynamics_ms = 0.0, fracture_ms = 0.0, output_ms = 0.0;
+  /// The fracture stage in two: the cut loop (cuts, local updates, tests, relaxation) and
+  /// what follows it once per frame that cut (solver rebuild, strain limiting, contact).
+  double cut_loop_ms = 0.0, after_cuts_ms = 0.0;
   int triangles = 0;
   int vertices = 0;
   std::vector<int> nodes;          ///< per layer

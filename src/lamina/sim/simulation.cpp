@@ -444,6 +444,7 @@ void Simulation::remesh(FrameStats& stats) {
 }
 
 void Simulation::fracture(FrameStats& stats) {
+  const auto t_loop = Clock::now();
   const FractureOptions& fo = scene_.fracture;
   const double min_angle = fo.min_crack_angle_deg * M_PI / 180.0;
   // Nodes refused this frame (a cut too close to a constraint), by layer and material vertex.
@@ -553,6 +554,7 @@ void Simulation::fracture(FrameStats& stats) {
       for (int n : en) stale[layer_index][static_cast<std::size_t>(n - off)] = 1;
     }
   }
+  stats.cut_loop_ms = ms_since(t_loop);
   if (!changed) return;
 
   // The solvers are rebuilt once for the frame's cuts, and the sheet strain-limited once more.
@@ -924,6 +926,7 @@ FrameStats Simulation::advance_frame() {
   const auto t_fracture = Clock::now();
   if (scene_.fracture.enabled) fracture(stats);
   stats.fracture_ms = ms_since(t_fracture);
+  stats.after_cuts_ms = std::max(0.0, stats.fracture_ms - stats.cut_loop_ms);
   FrameStats m = measure();
   m.new_cuts = stats.new_cuts;
   m.refined = stats.refined;
@@ -932,6 +935,8 @@ FrameStats Simulation::advance_frame() {
   m.relax_iterations = stats.relax_iterations;
   m.cut_log = std::move(stats.cut_log);
   m.fracture_ms = stats.fracture_ms;
+  m.cut_loop_ms = stats.cut_loop_ms;
+  m.after_cuts_ms = stats.after_cuts_ms;
   m.pcg_iterations = stats.pcg_iterations;
   m.pcg_unconverged = stats.pcg_unconverged;
   m.handle_forces = stats.handle_forces;
