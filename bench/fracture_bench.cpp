@@ -1,6 +1,8 @@
 // scenes/foil_tear.json for 60 frames with 2 threads: ms per frame by stage (medians over the
-// frames), cuts, and ms per cut (fracture time of the frames that cut over their cuts).
-// Prints counters; never fails on time.
+// frames), cuts, and ms per cut: the fracture stage of the frames that cut over their cuts,
+// and the cut loop alone (median over those frames of its time per cut), without what
+// follows it once per frame (solver rebuild, strain limiting, contact; its median is
+// after_cuts_ms_median). Prints counters; never fails on time.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -27,7 +29,7 @@ void BM_FoilTear(benchmark::State& st) {
   for (auto _ : st) {
     Simulation sim(scene);
     const int triangles_start = sim.mesh().num_faces();
-    std::vector<double> wall, dynamics, fracture;
+    std::vector<double> wall, dynamics, fracture, loop_per_cut, after_cuts;
     double cut_ms = 0.0;
     int cuts = 0;
     for (int f = 0; f < frames; ++f) {
@@ -38,6 +40,8 @@ void BM_FoilTear(benchmark::State& st) {
       if (s.new_cuts > 0) {
         cut_ms += s.fracture_ms;
         cuts += s.new_cuts;
+        loop_per_cut.push_back(s.cut_loop_ms / s.new_cuts);
+        after_cuts.push_back(s.after_cuts_ms);
       }
     }
     st.counters["triangles_start"] = triangles_start;
@@ -53,6 +57,8 @@ void BM_FoilTear(benchmark::State& st) {
     st.counters["fracture_share"] = total > 0 ? frac / total : 0.0;
     st.counters["cuts"] = cuts;
     st.counters["ms_per_cut"] = cuts > 0 ? cut_ms / cuts : 0.0;
+    st.counters["cut_loop_ms_per_cut_median"] = loop_per_cut.empty() ? 0.0 : median(loop_per_cut);
+    st.counters["after_cuts_ms_median"] = after_cuts.empty() ? 0.0 : median(after_cuts);
   }
 }
 

@@ -214,6 +214,13 @@ TEST(LocalUpdate, EqualsBuildingFromScratchAfterEveryCutAndRefinement) {
       const std::vector<Mat2> sep =
           separation_tensors(full.mesh, full.layers[lu], layer_stress(full.model, full.x, l),
                              full.fields[lu].transform, d);
+      // The parallel gather over the wedges equals the scatter over the faces.
+      const std::vector<Mat2> gathered =
+          separation_tensors(full.mesh, full.layers[lu], *full.fans,
+                             layer_stress(full.model, full.x, l), full.fields[lu].transform, d);
+      ASSERT_EQ(gathered.size(), sep.size());
+      for (std::size_t n = 0; n < sep.size(); ++n)
+        ASSERT_TRUE(same_matrix(gathered[n], sep[n])) << "node " << n;
       const std::vector<NodeFracture> tests =
           evaluate_nodes(full.mesh, full.layers[lu], *full.fans, l, sep, full.fields[lu].toughness,
                          FractureOptions::Criterion::Traction);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "lamina/core/parallel.hpp"
 #include "lamina/fracture/separation_tensor.hpp"
 
 namespace lamina {
@@ -121,10 +122,12 @@ std::vector<NodeFracture> evaluate_nodes(const MaterialMesh& mesh, const LayerTo
                                          const std::vector<double>& face_toughness,
                                          FractureOptions::Criterion criterion) {
   std::vector<NodeFracture> out(static_cast<std::size_t>(topo.num_nodes()));
-  for (int n = 0; n < topo.num_nodes(); ++n)
+  // Each node's test reads only its own wedge: in parallel.
+  parallel_for(topo.num_nodes(), [&](std::ptrdiff_t n) {
     out[static_cast<std::size_t>(n)] =
         evaluate_node(mesh, topo, fans, layer, separation[static_cast<std::size_t>(n)],
-                      face_toughness, criterion, n);
+                      face_toughness, criterion, static_cast<int>(n));
+  });
   return out;
 }
 

@@ -131,6 +131,40 @@ std::vector<Mat2> separation_tensors(const MaterialMesh& mesh, const LayerTopolo
   return sep;
 }
 
+std::vector<Mat2> separation_tensors(const MaterialMesh& mesh, const LayerTopology& topo,
+                                     const VertexFans& fans, const Points3& stress,
+                                     const std::vector<Mat2>& transform, double thickness) {
+  // Each face's forces, then each node's sums over its wedge in face order (the order the
+  // scatter above adds them in), both in parallel.
+  struct FaceForces {
+    Vec2 fp[3], fn[3];
+    bool counts = false;
+  };
+  std::vector<FaceForces> forces(static_cast<std::size_t>(mesh.num_faces()));
+  parallel_for(mesh.num_faces(), [&](std::ptrdiff_t f) {
+    FaceForces& ff = forces[static_cast<std::size_t>(f)];
+    ff.counts = face_split_forces(mesh, static_cast<int>(f), stress.row(f).transpose(), transform,
+                                  thickness, ff.fp, ff.fn);
+  });
+  std::vector<Mat2> sep(static_cast<std::size_t>(topo.num_nodes()));
+  parallel_for(topo.num_nodes(), [&](std::ptrdiff_t n) {
+    Vec2 sum_pos = Vec2::Zero(), sum_neg = Vec2::Zero();
+    Mat2 m_pos = Mat2::Zero(), m_neg = Mat2::Zero();
+    const int v = topo.node_vertex[static_cast<std::size_t>(n)];
+    for (const int* f = fans.faces_begin(v); f != fans.faces_end(v); ++f) {
+      const int k = mesh.F(*f, 0) == v ? 0 : (mesh.F(*f, 1) == v ? 1 : 2);
+      const FaceForces& ff = forces[static_cast<std::size_t>(*f)];
+      if (topo.corner_node(*f, k) != n || !ff.counts) continue;
+      sum_pos += ff.fp[k];
+      sum_neg += ff.fn[k];
+      m_pos += m_of(ff.fp[k]);
+      m_neg += m_of(ff.fn[k]);
+    }
+    sep[static_cast<std::size_t>(n)] = combine(sum_pos, sum_neg, m_pos, m_neg);
+  });
+  return sep;
+}
+
 Mat2 node_separation_tensor(const MaterialMesh& mesh, const LayerTopology& topo,
                             const VertexFans& fans, const SheetModel& model, const Points3& x,
                             int layer, const std::vector<Mat2>& transform, double thickness,

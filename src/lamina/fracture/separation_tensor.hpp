@@ -40,6 +40,12 @@ std::vector<Mat2> separation_tensors(const MaterialMesh& mesh, const LayerTopolo
                                      const Points3& stress, const std::vector<Mat2>& transform,
                                      double thickness);
 
+/// The same tensors, found node by node from the wedges (`fans` is of `mesh`) and in
+/// parallel; equal to the above bit for bit.
+std::vector<Mat2> separation_tensors(const MaterialMesh& mesh, const LayerTopology& topo,
+                                     const VertexFans& fans, const Points3& stress,
+                                     const std::vector<Mat2>& transform, double thickness);
+
 /// The separation tensor of one node, from its wedge's faces' stresses at x: the same matrix,
 /// bit for bit, as separation_tensors(mesh, topo, layer_stress(model, x, layer), transform,
 /// thickness)[node], at the cost of its own faces. `fans` is of `mesh`.

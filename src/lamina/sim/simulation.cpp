@@ -332,7 +332,7 @@ std::vector<NodeFracture> Simulation::fracture_tests(int layer, const VertexFans
   const auto lu = static_cast<std::size_t>(layer);
   const Points3 stress = layer_stress(model_, state_.x, layer);
   const std::vector<Mat2> sep =
-      separation_tensors(mesh_, layers_[lu], stress, fracture_fields_[lu].transform,
+      separation_tensors(mesh_, layers_[lu], fans, stress, fracture_fields_[lu].transform,
                          model_.materials[lu].elastic.thickness);
   return evaluate_nodes(mesh_, layers_[lu], fans, layer, sep, fracture_fields_[lu].toughness,
                         scene_.fracture.criterion);
