@@ -102,6 +102,14 @@ FrameStats run(Simulation& sim, int frames, int* cuts = nullptr) {
     last = sim.advance_frame();
     total += last.new_cuts;
     EXPECT_GE(total_nodes(sim) - nodes_before, last.new_cuts) << "frame " << last.frame;
+    // The fracture stage splits into the cut loop and what follows it once (the solver
+    // rebuild, strain limiting, contact), which only a frame that cut has.
+    EXPECT_NEAR(last.cut_loop_ms + last.after_cuts_ms, last.fracture_ms,
+                1e-9 * (1.0 + last.fracture_ms));
+    EXPECT_GT(last.cut_loop_ms, 0.0);
+    if (last.new_cuts > 0) {
+      EXPECT_GT(last.after_cuts_ms, 0.0) << "frame " << last.frame;
+    }
   }
   if (cuts) *cuts = total;
   return last;
