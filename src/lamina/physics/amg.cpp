@@ -271,9 +271,17 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
   // work and leaves a matrix Ã ⪰ A that is as good a preconditioner.
   levels_[0].A.build_pattern(A.block_rows(), edges);
   fine_map_.resize(static_cast<std::size_t>(A.num_blocks()));
-  for (int i = 0; i < A.block_rows(); ++i)
-    for (int k = A.row_start()[at(i)]; k < A.row_start()[at(i) + 1]; ++k)
-      fine_map_[at(k)] = levels_[0].A.find(i, A.cols()[at(k)]);
+  // Both rows are sorted: one merge per row finds where each of A's blocks went.
+  const BlockMatrix& A0 = levels_[0].A;
+  for (int i = 0; i < A.block_rows(); ++i) {
+    int q = A0.row_start()[at(i)];
+    const int q_end = A0.row_start()[at(i) + 1];
+    for (int k = A.row_start()[at(i)]; k < A.row_start()[at(i) + 1]; ++k) {
+      const int j = A.cols()[at(k)];
+      while (q < q_end && A0.cols()[at(q)] < j) ++q;
+      fine_map_[at(k)] = q < q_end && A0.cols()[at(q)] == j ? q : -1;
+    }
+  }
   const BlockMatrix* Af = &levels_[0].A;
   while (true) {
     const std::size_t l = levels_.size() - 1;
@@ -386,24 +394,29 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
     f.ap_dest_start.assign(at(n) + 1, 0);
     f.ap_agg.clear();
     f.ap_dest.clear();
+    // Each aggregate once per row (marked with the row), sorted; then where each product
+    // of the row goes among them.
+    std::vector<int> seen(at(nc), -1), where(at(nc), -1);
     for (int i = 0; i < n; ++i) {
       reach.clear();
       for (int k = Af->row_start()[at(i)]; k < Af->row_start()[at(i) + 1]; ++k) {
         const int j = Af->cols()[at(k)];
-        for (int e = f.p_start[at(j)]; e < f.p_start[at(j) + 1]; ++e)
-          reach.push_back(f.p_agg[at(e)]);
+        for (int e = f.p_start[at(j)]; e < f.p_start[at(j) + 1]; ++e) {
+          const int K = f.p_agg[at(e)];
+          if (seen[at(K)] == i) continue;
+          seen[at(K)] = i;
+          reach.push_back(K);
+        }
       }
       std::sort(reach.begin(), reach.end());
-      reach.erase(std::unique(reach.begin(), reach.end()), reach.end());
       const int base = static_cast<int>(f.ap_agg.size());
+      for (std::size_t r = 0; r < reach.size(); ++r) where[at(reach[r])] = static_cast<int>(r);
       f.ap_agg.insert(f.ap_agg.end(), reach.begin(), reach.end());
       f.ap_start[at(i) + 1] = static_cast<int>(f.ap_agg.size());
       for (int k = Af->row_start()[at(i)]; k < Af->row_start()[at(i) + 1]; ++k) {
         const int j = Af->cols()[at(k)];
         for (int e = f.p_start[at(j)]; e < f.p_start[at(j) + 1]; ++e)
-          f.ap_dest.push_back(
-              base + static_cast<int>(std::lower_bound(reach.begin(), reach.end(), f.p_agg[at(e)]) -
-                                      reach.begin()));
+          f.ap_dest.push_back(base + where[at(f.p_agg[at(e)])]);
       }
       f.ap_dest_start[at(i) + 1] = static_cast<int>(f.ap_dest.size());
     }
@@ -411,15 +424,19 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
     // Coarse pattern: aggregates J, K are coupled where a row with a P entry on J has an
     // A·P entry on K; every pair fills nb×nb blocks.
     std::vector<std::vector<int>> coarse_cols(at(nc));
+    std::fill(seen.begin(), seen.end(), -1);
     for (int J = 0; J < nc; ++J) {
       std::vector<int>& cols = coarse_cols[at(J)];
       for (int g = f.pt_start[at(J)]; g < f.pt_start[at(J) + 1]; ++g) {
         const int i = f.p_row[at(f.pt_entry[at(g)])];
-        cols.insert(cols.end(), f.ap_agg.begin() + f.ap_start[at(i)],
-                    f.ap_agg.begin() + f.ap_start[at(i) + 1]);
+        for (int q = f.ap_start[at(i)]; q < f.ap_start[at(i) + 1]; ++q) {
+          const int K = f.ap_agg[at(q)];
+          if (seen[at(K)] == J) continue;
+          seen[at(K)] = J;
+          cols.push_back(K);
+        }
       }
       std::sort(cols.begin(), cols.end());
-      cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
     }
     Level c;
     c.n = nb * nc;
@@ -433,15 +450,28 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
               if (nb * J + a < nb * K + b) pairs.emplace_back(nb * J + a, nb * K + b);
       c.A.build_pattern(c.n, std::move(pairs));
     }
+    // Where each product lands in the coarse matrix: c.A.find for every one, read from the
+    // coarse rows of J laid out by column (stamped with the row) instead of searched.
     f.ac_start.assign(at(nc) + 1, 0);
     f.ac_dest.clear();
+    std::vector<int> slot(at(nb) * at(c.n), -1), stamp(at(nb) * at(c.n), -1);
     for (int J = 0; J < nc; ++J) {
+      for (int a = 0; a < nb; ++a) {
+        const int row = nb * J + a;
+        for (int k = c.A.row_start()[at(row)]; k < c.A.row_start()[at(row) + 1]; ++k) {
+          const std::size_t at_col = at(a) * at(c.n) + at(c.A.cols()[at(k)]);
+          slot[at_col] = k;
+          stamp[at_col] = row;
+        }
+      }
       for (int g = f.pt_start[at(J)]; g < f.pt_start[at(J) + 1]; ++g) {
         const int i = f.p_row[at(f.pt_entry[at(g)])];
         for (int q = f.ap_start[at(i)]; q < f.ap_start[at(i) + 1]; ++q)
           for (int a = 0; a < nb; ++a)
-            for (int b = 0; b < nb; ++b)
-              f.ac_dest.push_back(c.A.find(nb * J + a, nb * f.ap_agg[at(q)] + b));
+            for (int b = 0; b < nb; ++b) {
+              const std::size_t at_col = at(a) * at(c.n) + at(nb * f.ap_agg[at(q)] + b);
+              f.ac_dest.push_back(stamp[at_col] == nb * J + a ? slot[at_col] : -1);
+            }
       }
       f.ac_start[at(J) + 1] = static_cast<int>(f.ac_dest.size());
     }

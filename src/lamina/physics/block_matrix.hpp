@@ -3,6 +3,7 @@
 /// form so a product parallelises over rows with no shared writes. The pattern is built once
 /// per topology change; values are refilled in place every substep.
 #include <Eigen/Core>
+#include <array>
 #include <utility>
 #include <vector>
 
@@ -21,6 +22,13 @@ class BlockMatrix {
   /// Index of block (i, j) in the value array, or −1 if it is not in the pattern.
   int find(int i, int j) const;
   int diagonal(int i) const { return diag_[static_cast<std::size_t>(i)]; }
+
+  /// For each stencil of K nodes, the indices of its K×K blocks (block (a, b) at a·K + b),
+  /// −1 where one is not in the pattern: find(s[a], s[b]) for every pair, in one pass over
+  /// the rows instead of a search per block.
+  template <std::size_t K>
+  std::vector<std::array<int, K * K>> find_blocks(
+      const std::vector<std::array<int, K>>& stencils) const;
 
   void set_zero();
   /// The 3×3 block with index `k` (row-major).
@@ -47,5 +55,44 @@ class BlockMatrix {
   std::vector<int> diag_;
   std::vector<double> val_;
 };
+
+template <std::size_t K>
+std::vector<std::array<int, K * K>> BlockMatrix::find_blocks(
+    const std::vector<std::array<int, K>>& stencils) const {
+  const auto n = static_cast<std::size_t>(block_rows());
+  std::vector<std::array<int, K * K>> out(stencils.size());
+  // The stencil corners at each row, by counting sort.
+  std::vector<int> start(n + 1, 0);
+  for (const auto& s : stencils)
+    for (int v : s) ++start[static_cast<std::size_t>(v) + 1];
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  std::vector<int> corner(static_cast<std::size_t>(start[n]));
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t s = 0; s < stencils.size(); ++s)
+      for (std::size_t a = 0; a < K; ++a)
+        corner[static_cast<std::size_t>(fill[static_cast<std::size_t>(stencils[s][a])]++)] =
+            static_cast<int>(K * s + a);
+  }
+  // Row by row: where each column sits in the row (stamped with the row), then every corner
+  // there reads its K blocks.
+  std::vector<int> pos(n, -1), stamp(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+      const auto j = static_cast<std::size_t>(col_[static_cast<std::size_t>(k)]);
+      pos[j] = k;
+      stamp[j] = static_cast<int>(i);
+    }
+    for (int c = start[i]; c < start[i + 1]; ++c) {
+      const auto s = static_cast<std::size_t>(corner[static_cast<std::size_t>(c)]) / K;
+      const auto a = static_cast<std::size_t>(corner[static_cast<std::size_t>(c)]) % K;
+      for (std::size_t b = 0; b < K; ++b) {
+        const auto j = static_cast<std::size_t>(stencils[s][b]);
+        out[s][a * K + b] = stamp[j] == static_cast<int>(i) ? pos[j] : -1;
+      }
+    }
+  }
+  return out;
+}
 
 }  // namespace lamina

@@ -57,16 +57,9 @@ Integrator::Integrator(const SheetModel& model, const AmgOptions& amg) : amg_(am
   A_.build_pattern(N, std::move(pairs));
   bend_ = A_;  // the same pattern, all zero
 
-  elem_blocks_.resize(model.elements.size());
   std::vector<std::array<int, 3>> elem_nodes(model.elements.size());
-  for (std::size_t e = 0; e < model.elements.size(); ++e) {
-    const auto& n = model.elements[e].nodes;
-    elem_nodes[e] = n;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        elem_blocks_[e][static_cast<std::size_t>(3 * i + j)] =
-            A_.find(n[static_cast<std::size_t>(i)], n[static_cast<std::size_t>(j)]);
-  }
+  for (std::size_t e = 0; e < model.elements.size(); ++e) elem_nodes[e] = model.elements[e].nodes;
+  elem_blocks_ = A_.find_blocks(elem_nodes);
   elem_colors_ = color_elements(elem_nodes, N);
 
   spring_blocks_.resize(model.springs.size());
@@ -89,15 +82,18 @@ Integrator::Integrator(const SheetModel& model, const AmgOptions& amg) : amg_(am
   for (const auto& s : model.springs) edges.emplace_back(s.a, s.b);
   amg_.setup_structure(A_, edges, spring_groups(model));
 
-  // The bending matrix is constant: assemble it once, hinge by hinge, in order.
-  for (const auto& h : model.hinges)
+  // The bending matrix is constant: assemble it once, hinge by hinge, in order. It has A's
+  // pattern, so A's block indices serve.
+  std::vector<std::array<int, 4>> hinge_nodes(model.hinges.size());
+  for (std::size_t h = 0; h < model.hinges.size(); ++h) hinge_nodes[h] = model.hinges[h].nodes;
+  const std::vector<std::array<int, 16>> hinge_blocks = A_.find_blocks(hinge_nodes);
+  for (std::size_t h = 0; h < model.hinges.size(); ++h) {
+    const Hinge& hg = model.hinges[h];
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j)
-        bend_
-            .block(bend_.find(h.nodes[static_cast<std::size_t>(i)],
-                              h.nodes[static_cast<std::size_t>(j)]))
-            .diagonal()
-            .array() += h.stiffness * h.Q(i, j);
+        bend_.block(hinge_blocks[h][static_cast<std::size_t>(4 * i + j)]).diagonal().array() +=
+            hg.stiffness * hg.Q(i, j);
+  }
 
   stress_ = Points3::Zero(static_cast<Eigen::Index>(model.elements.size()), 3);
   stretch_.assign(model.elements.size(), 1.0);
