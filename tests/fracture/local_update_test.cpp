@@ -242,9 +242,9 @@ TEST(LocalUpdate, EqualsBuildingFromScratchAfterEveryCutAndRefinement) {
       sheet.model.springs[s].alive = whole.spring_alive[s] != 0;
   }
   EXPECT_EQ(refinements, 2);
-  EXPECT_GT(interpolated, 100);  // new vertices were interpolated, not only copied
-  EXPECT_GT(split, 50);          // and cuts split nodes of existing vertices
-  // A cut touches a few dozen of the square's thousands of vertices (11 of 7 123 when this
+  EXPECT_GT(interpolated, 2000);  // new vertices were interpolated (5 776 when written)
+  EXPECT_GT(split, 150);          // and cuts split nodes of existing vertices (239)
+  // A cut touches a few dozen of the square's thousands of vertices (10 of 5 727 when this
   // was written).
   std::sort(touched.begin(), touched.end());
   const int median = touched[touched.size() / 2];
