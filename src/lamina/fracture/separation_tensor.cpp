@@ -152,7 +152,7 @@ std::vector<Mat2> separation_tensors(const MaterialMesh& mesh, const LayerTopolo
     Mat2 m_pos = Mat2::Zero(), m_neg = Mat2::Zero();
     const int v = topo.node_vertex[static_cast<std::size_t>(n)];
     for (const int* f = fans.faces_begin(v); f != fans.faces_end(v); ++f) {
-      const int k = mesh.F(*f, 0) == v ? 0 : (mesh.F(*f, 1) == v ? 1 : 2);
+      const int k = mesh.corner_of(*f, v);
       const FaceForces& ff = forces[static_cast<std::size_t>(*f)];
       if (topo.corner_node(*f, k) != n || !ff.counts) continue;
       sum_pos += ff.fp[k];
@@ -174,7 +174,7 @@ Mat2 node_separation_tensor(const MaterialMesh& mesh, const LayerTopology& topo,
   const int v = topo.node_vertex[static_cast<std::size_t>(node)];
   // The fan is in face order: the sums run in the order separation_tensors adds them.
   for (const int* f = fans.faces_begin(v); f != fans.faces_end(v); ++f) {
-    const int k = mesh.F(*f, 0) == v ? 0 : (mesh.F(*f, 1) == v ? 1 : 2);
+    const int k = mesh.corner_of(*f, v);
     if (topo.corner_node(*f, k) != node) continue;
     Vec2 fp[3], fn[3];
     if (!face_split_forces(mesh, *f, face_stress(model, x, layer, *f), transform, thickness, fp,

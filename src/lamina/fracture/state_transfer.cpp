@@ -296,7 +296,7 @@ TransferredState transfer_state(const SheetView& before, const MaterialMesh& mes
       // The node's first corner in face order: at its vertex, its smallest face.
       const int v = topo.node_vertex[static_cast<std::size_t>(n)];
       for (const int* f = map.fans.faces_begin(v); f != map.fans.faces_end(v); ++f) {
-        const int k = mesh.F(*f, 0) == v ? 0 : (mesh.F(*f, 1) == v ? 1 : 2);
+        const int k = mesh.corner_of(*f, v);
         if (topo.corner_node(*f, k) != n) continue;
         node_corner[static_cast<std::size_t>(g)] = corners.find(*f, k);
         break;

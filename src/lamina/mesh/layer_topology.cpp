@@ -141,7 +141,7 @@ LayerTopology update_layer_topology(const LayerTopology& before, const MaterialM
     for (int i = 0; i < d; ++i) {
       parent[static_cast<std::size_t>(i)] = i;
       const int f = fan[i];
-      const int k = mesh.F(f, 0) == v ? 0 : (mesh.F(f, 1) == v ? 1 : 2);
+      const int k = mesh.corner_of(f, v);
       ends.emplace_back(mesh.F(f, (k + 1) % 3), i);
       ends.emplace_back(mesh.F(f, (k + 2) % 3), i);
     }
@@ -171,7 +171,7 @@ LayerTopology update_layer_topology(const LayerTopology& before, const MaterialM
       }
     for (int i = 0; i < d; ++i) {
       const int f = fan[i];
-      const int k = mesh.F(f, 0) == v ? 0 : (mesh.F(f, 1) == v ? 1 : 2);
+      const int k = mesh.corner_of(f, v);
       topo.corner_node(f, k) = node_of[static_cast<std::size_t>(find(i))];
     }
   }

@@ -31,6 +31,8 @@ struct MaterialMesh {
 
   int num_vertices() const { return static_cast<int>(X.rows()); }
   int num_faces() const { return static_cast<int>(F.rows()); }
+  /// The corner (0, 1 or 2) of face f at vertex v, which must be one of its vertices.
+  int corner_of(int f, int v) const { return F(f, 0) == v ? 0 : (F(f, 1) == v ? 1 : 2); }
   /// Signed area of face f (positive when counter-clockwise).
   double face_area(int f) const;
   /// Sum of face areas.

@@ -91,7 +91,7 @@ void vertex_springs(const MaterialMesh& mesh, const VertexFans& fans, const Laye
                     std::vector<std::pair<int, int>>& pairs) {
   const std::size_t first = pairs.size();
   for (const int* f = fans.faces_begin(v); f != fans.faces_end(v); ++f) {
-    const int k = mesh.F(*f, 0) == v ? 0 : (mesh.F(*f, 1) == v ? 1 : 2);
+    const int k = mesh.corner_of(*f, v);
     pairs.emplace_back(ou + up.corner_node(*f, k), od + down.corner_node(*f, k));
   }
   std::sort(pairs.begin() + static_cast<std::ptrdiff_t>(first), pairs.end());

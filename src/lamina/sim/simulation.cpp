@@ -261,6 +261,10 @@ void Simulation::rebuild_sheet() {
         angle_texture_[static_cast<std::size_t>(l)]));
   }
   model_ = build_sheet_model(scene_, mesh_, layers_);
+  gather_element_corners();
+}
+
+void Simulation::gather_element_corners() {
   element_corners_.clear();
   for (const MembraneElement& el : model_.elements) element_corners_.push_back(el.nodes);
 }
@@ -314,8 +318,7 @@ void Simulation::carry_state_over() {
     update_sheet_model(old_model, scene_, mesh_, layers_, *change, kept, *fans_, spring_source,
                        spare_model_);
     model_ = std::move(spare_model_);
-    element_corners_.clear();
-    for (const MembraneElement& el : model_.elements) element_corners_.push_back(el.nodes);
+    gather_element_corners();
     moved = transfer_state(before, mesh_, layers_, model_,
                            ChangeMap{*change, kept, spring_source, *old_fans, *fans_});
     kept_ = std::move(kept);

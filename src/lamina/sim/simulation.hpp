@@ -81,6 +81,8 @@ class Simulation {
   CoarsenResult coarsen(const TopologyOp& op);
   /// Fans, wedges, model and per-face fracture fields of mesh_, all built from scratch.
   void rebuild_sheet();
+  /// element_corners_ from model_.
+  void gather_element_corners();
   /// The solve structures (integrator, limiter) for the current model.
   void rebuild_solvers();
   /// Applies `ops` and carries the state over to the new sheet (fracture/state_transfer).
