@@ -8,6 +8,7 @@
 #include <array>
 #include <limits>
 #include <set>
+#include <vector>
 
 #include "lamina/scene/scene_io.hpp"
 #include "lamina/sim/simulation.hpp"
@@ -154,6 +155,43 @@ TEST(Remesh, WithoutCoarseningTheMeshOnlyGrows) {
   EXPECT_GT(refined, 100);
   for (const TopologyOp& op : sim.checkpoint("h").topology)
     EXPECT_NE(op.kind, TopologyOp::Kind::Coarsen);
+}
+
+// Coarsening tries that remove nothing still leave CGAL's faces in another order, and the
+// next refinement splits faces of equal quality in that order; the log must hold them, or a
+// replay meshes differently. On refinement_comparison the first such replay failed at frame 23
+// (`lamina resume` exited 74: "replaying its topology changes gave a different material
+// mesh"). Every frame's log from 18 to 24 must replay, and the run resumed at 23 must match.
+TEST(Remesh, CheckpointsReplayAfterCoarseningTriesThatRemovedNothing) {
+  Scene scene = load_scene(test::source_dir() / "scenes" / "refinement_comparison.json");
+  scene.time.frames = 24;
+  std::vector<CheckpointData> saved;
+  int tries = 0;
+  Points3 x1;
+  MaterialMesh m1;
+  {
+    Simulation sim(scene);
+    for (int f = 0; f < scene.time.frames; ++f) {
+      sim.advance_frame();
+      if (f + 1 >= 18) saved.push_back(sim.checkpoint("h"));
+    }
+    for (const TopologyOp& op : sim.checkpoint("h").topology)
+      tries += op.kind == TopologyOp::Kind::Coarsen ? 1 : 0;
+    x1 = sim.state().x;
+    m1 = sim.mesh();
+  }
+  EXPECT_GT(tries, 5);
+  for (const CheckpointData& c : saved) {
+    if (c.frame == 23) {
+      Simulation resumed(scene, c);
+      resumed.advance_frame();
+      EXPECT_EQ(resumed.mesh().F, m1.F);
+      ASSERT_EQ(resumed.state().x.rows(), x1.rows());
+      EXPECT_TRUE(resumed.state().x == x1) << "the resumed run differs";
+    } else {
+      EXPECT_NO_THROW(Simulation(scene, c)) << "frame " << c.frame;
+    }
+  }
 }
 
 // The cut segments (kind Cut) of a mesh that lie within x ≤ x_max.

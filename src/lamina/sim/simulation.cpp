@@ -417,14 +417,14 @@ void Simulation::remesh(FrameStats& stats) {
         coarsening_vertices(mesh_, fans, op.sizing, held,
                             affine_deviation(mesh_, fans, layers_, state_.x), CoarsenOptions{});
     if (!op.candidates.empty()) {
-      // Applied here rather than by apply(): a try that removed nothing and put every vertex
-      // back as it was is not logged, so that quiet frames leave the log as it is.
+      // Logged even when it removed nothing and every vertex came back with its neighbours:
+      // the removals and reinsertions still reorder CGAL's faces, and a later refinement
+      // splits faces of equal quality in that order, so a replay without the try would mesh
+      // differently.
       const CoarsenResult r = coarsen(op);
       stats.coarsened = static_cast<int>(r.removed.size());
-      if (r.changed) {
-        topology_log_.push_back(std::move(op));
-        changed = true;
-      }
+      topology_log_.push_back(std::move(op));
+      changed = r.changed;
     }
   }
   // Refinement where the field asks for smaller triangles than the mesh has. mesh_ is still
