@@ -341,6 +341,66 @@ TEST(Amg, AggregatingSpringPairsTogetherGivesTwoLayersTheCoarseLevelsOfOne) {
   EXPECT_LT(t.pcg.iterations + t.pcg.iterations / 2, s.pcg.iterations);  // measured 33 against 63
 }
 
+// A sheet torn into a 3×3 array of separate 10 cm squares (10×10 cells each), stretched,
+// bumped and jittered as sheet_problem's; only the first square hangs from two corners, the
+// others fly free, each spinning as a rigid body. The loose pieces' rigid turns are resisted
+// by their mass alone, which the translations-only coarse levels cannot represent.
+SheetProblem torn_problem() {
+  constexpr int kPieces = 3, kCells = 10;
+  constexpr double kSide = 0.1, kGap = 0.02;
+  const MaterialMesh one = test::grid_mesh(kSide, kSide, kCells, kCells);
+  MaterialMesh mesh;
+  const int nv = one.num_vertices(), nf = one.num_faces();
+  mesh.X.resize(kPieces * kPieces * nv, 2);
+  mesh.F.resize(kPieces * kPieces * nf, 3);
+  for (int k = 0; k < kPieces * kPieces; ++k) {
+    const Vec2 offset((kSide + kGap) * (k % kPieces), (kSide + kGap) * (k / kPieces));
+    for (int i = 0; i < nv; ++i) mesh.X.row(k * nv + i) = one.X.row(i) + offset.transpose();
+    mesh.F.middleRows(k * nf, nf) = one.F.array() + k * nv;
+  }
+  for (int i = 0; i < mesh.num_vertices(); ++i) mesh.vertex_id.push_back(i);
+  SheetProblem p;
+  p.model = build_sheet_model(test::paper_scene(), mesh, {test::uncut_topology(mesh)});
+  const int N = p.model.num_nodes();
+  p.state.x.resize(N, 3);
+  p.state.v.resize(N, 3);
+  Rng rng(23);
+  const double h = kSide / kCells;
+  for (int k = 0; k < kPieces * kPieces; ++k) {
+    const Vec3 spin(rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-3, 3));  // rad/s
+    const Vec2 centre = mesh.X.middleRows(k * nv, nv).colwise().mean();
+    for (int i = k * nv; i < (k + 1) * nv; ++i) {
+      const Vec2 r = mesh.X.row(i).transpose() - centre;
+      const double bump = 0.02 * kSide * std::sin(M_PI * (r.x() / kSide + 0.5)) *
+                          std::sin(M_PI * (r.y() / kSide + 0.5));
+      const Vec3 arm(1.005 * r.x(), r.y(), bump);
+      p.state.x.row(i) = (Vec3(centre.x(), centre.y(), 0.0) + arm +
+                          0.05 * h * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), 0.0))
+                             .transpose();
+      p.state.v.row(i) = spin.cross(arm).transpose();
+    }
+  }
+  p.pinned.assign(static_cast<std::size_t>(N), 0);
+  p.pinned[0] = p.pinned[kCells] = 1;
+  p.target = p.state.x;
+  return p;
+}
+
+// What Simulation chooses once a layer is in pieces (rebuild_solvers): rotations in the
+// near-null space and smoothed prolongation. Same velocities, far fewer iterations.
+TEST(Amg, RotationsAndSmoothingSolveASheetInPiecesInFarFewerIterations) {
+  const SheetProblem torn = torn_problem();
+  AmgOptions pieces;
+  pieces.rotations = true;
+  pieces.smoothed = true;
+  const auto [plain, rich] = step_both(torn, pieces);
+  std::printf(
+      "PCG iterations on 9 loose pieces: %d with translations, %d with rotations and "
+      "smoothing\n",
+      plain.pcg.iterations, rich.pcg.iterations);
+  EXPECT_LT(2 * rich.pcg.iterations, plain.pcg.iterations);
+}
+
 TEST(Amg, TheVCycleWithGroupsStaysSymmetricAndKeepsFixedNodesAtZero) {
   const SheetProblem p = two_layer_problem();
   // The assembled matrix of a step, groups from the springs; node 0 (pinned) is in a group.

@@ -233,6 +233,52 @@ TEST(Fracture, RelaxationKeepsTheSheetInFewPiecesWithoutItItShatters) {
   EXPECT_GT(b.fragments[0], 3 * a.fragments[0]);
 }
 
+// solver.coarse_space: "auto" keeps the translations-only multigrid while the plate is whole
+// and switches to rotations with smoothing once it is in pieces. The shattered plate of the
+// test above runs alike under "auto" and "translations" until it first comes apart; from the
+// next frame on, "auto" needs far fewer PCG iterations per frame. "rotations" differs from the
+// first frame.
+TEST(Fracture, ASheetInPiecesSolvesWithRotationsInTheCoarseLevels) {
+  PlateOptions o;
+  o.pull = 0.006;
+  o.ramp = 0.3;
+  o.frames = 6;
+  o.fracture = R"({"relaxation": false})";
+  using C = SolverOptions::CoarseSpace;
+  std::vector<FrameStats> runs[3];
+  for (const C c : {C::Auto, C::Translations, C::Rotations}) {
+    Scene scene = test::scene_from(plate_scene(o));
+    scene.solver.coarse_space = c;
+    Simulation sim(scene);
+    const int frames = c == C::Rotations ? 1 : o.frames;
+    for (int f = 0; f < frames; ++f) runs[static_cast<int>(c)].push_back(sim.advance_frame());
+  }
+  const auto& automatic = runs[static_cast<int>(C::Auto)];
+  const auto& translations = runs[static_cast<int>(C::Translations)];
+  const auto& rotations = runs[static_cast<int>(C::Rotations)];
+  int split = -1;  // the first frame that ends in pieces
+  for (int f = 0; f < o.frames && split < 0; ++f)
+    if (translations[static_cast<std::size_t>(f)].fragments[0] > 1) split = f;
+  ASSERT_GE(split, 1);
+  ASSERT_LE(split, o.frames - 3);  // measured: frame 3, into 19 pieces
+  for (int f = 0; f <= split; ++f)
+    EXPECT_EQ(automatic[static_cast<std::size_t>(f)].pcg_iterations,
+              translations[static_cast<std::size_t>(f)].pcg_iterations)
+        << "frame " << f;
+  EXPECT_NE(rotations[0].pcg_iterations, translations[0].pcg_iterations);
+  int with = 0, without = 0;
+  for (int f = split + 1; f < o.frames; ++f) {
+    with += automatic[static_cast<std::size_t>(f)].pcg_iterations;
+    without += translations[static_cast<std::size_t>(f)].pcg_iterations;
+  }
+  std::printf(
+      "split at frame %d into %d pieces; PCG iterations after it: %d auto, %d "
+      "translations\n",
+      split, translations[static_cast<std::size_t>(split)].fragments[0], with, without);
+  EXPECT_GE(automatic.back().fragments[0], 10);
+  EXPECT_LT(2 * with, without);  // measured over frames 4 and 5: 1 208 against 4 164
+}
+
 TEST(Fracture, TearingIsTheSameWithOneAndTwoThreadsAndAfterACheckpoint) {
   PlateOptions o;
   o.frames = 12;

@@ -119,6 +119,11 @@ struct SolverOptions {
   /// Add the membrane's stress stiffness to the velocity solve (docs/dynamics.md): needed for
   /// thin sheets under tension at large Δt, costly on torn sheets full of slivers.
   bool stress_stiffness = false;
+  /// What the multigrid preconditioner's coarse levels represent (docs/performance.md):
+  /// translations only, rotations as well (with smoothed prolongation), or Auto: translations
+  /// while every layer is whole, rotations once a layer is in pieces.
+  enum class CoarseSpace { Auto, Translations, Rotations };
+  CoarseSpace coarse_space = CoarseSpace::Auto;
 };
 
 struct TimeOptions {

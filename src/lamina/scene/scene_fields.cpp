@@ -376,6 +376,7 @@ SpecPtr<FractureOptions> fracture_spec() {
 
 SpecPtr<SolverOptions> solver_spec() {
   using B = SolverOptions::Bending;
+  using C = SolverOptions::CoarseSpace;
   auto spec = std::make_shared<ObjectSpec<SolverOptions>>();
   spec->name = "solver";
   spec->doc = "How the dynamics are integrated (lamina's addition to the paper).";
@@ -396,6 +397,13 @@ SpecPtr<SolverOptions> solver_spec() {
       field("stress_stiffness", &SolverOptions::stress_stiffness, boolean(), "",
             "add the membrane's stress stiffness to the velocity solve (stretched thin or "
             "layered sheets; docs/dynamics.md)"),
+      field(
+          "coarse_space", &SolverOptions::coarse_space,
+          choice<C>(
+              {{"auto", C::Auto}, {"translations", C::Translations}, {"rotations", C::Rotations}}),
+          "",
+          "the multigrid's coarse levels: translations, rotations too (smoothed), or auto "
+          "(rotations once a layer is in pieces)"),
   };
   return spec;
 }

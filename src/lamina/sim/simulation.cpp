@@ -270,7 +270,21 @@ void Simulation::gather_element_corners() {
 }
 
 void Simulation::rebuild_solvers() {
-  integrator_ = std::make_unique<Integrator>(model_);
+  // Once a layer is in pieces, the loose pieces turn and fold almost freely, and the coarse
+  // levels need rotations (and smoothed prolongation) to represent that: on
+  // refinement_comparison torn into 8 pieces, PCG then needs about 17 iterations per substep
+  // instead of 80-100, and the run takes half the time (docs/performance.md). On a whole
+  // sheet translations alone are cheaper. The choice follows from the mesh alone, so a
+  // resumed run makes it again.
+  using C = SolverOptions::CoarseSpace;
+  bool rotations = scene_.solver.coarse_space == C::Rotations;
+  if (scene_.solver.coarse_space == C::Auto)
+    for (const LayerTopology& layer : layers_)
+      rotations = rotations || count_fragments(mesh_, layer) > 1;
+  AmgOptions amg;
+  amg.rotations = rotations;
+  amg.smoothed = rotations;
+  integrator_ = std::make_unique<Integrator>(model_, amg);
   limiter_ = std::make_unique<StrainLimiter>(model_, *integrator_);
 }
 
