@@ -65,9 +65,11 @@ std::vector<double> affine_deviation(const MaterialMesh& mesh, const VertexFans&
 }
 
 std::vector<std::int64_t> coarsening_vertices(const MaterialMesh& mesh, const VertexFans& fans,
-                                              const SizingSpec& h, const std::vector<char>& keep,
+                                              const SizingSpec& spec, const std::vector<char>& keep,
                                               const std::vector<double>& deviation,
                                               const CoarsenOptions& options) {
+  const SizingLookup h(spec);
+  const double h_max = spec.h_max;
   const int V = mesh.num_vertices();
   std::vector<char> on_constraint(static_cast<std::size_t>(V), 0);
   for (const ConstrainedEdge& e : mesh.edges)
@@ -91,8 +93,8 @@ std::vector<std::int64_t> coarsening_vertices(const MaterialMesh& mesh, const Ve
       }
     }
     if (beside_constraint || fans.faces_begin(v) == fans.faces_end(v)) continue;
-    // Cheap tests first: the field is never above h_max, and it costs a pass over the seeds.
-    if (!(longest < options.below * h.h_max)) continue;
+    // Cheap tests first: the field is never above h_max.
+    if (!(longest < options.below * h_max)) continue;
     if (!(deviation[vu] <= options.flatness * longest)) continue;
     const double wanted = h(p);
     if (!(longest < options.below * wanted)) continue;

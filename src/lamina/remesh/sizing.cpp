@@ -60,7 +60,8 @@ SizingSpec remesh_sizing(const MeshOptions& options, std::vector<Vec2> seeds) {
   return h;
 }
 
-int oversized_faces(const MaterialMesh& mesh, const SizingSpec& h, double slack) {
+int oversized_faces(const MaterialMesh& mesh, const SizingSpec& spec, double slack) {
+  const SizingLookup h(spec);
   int count = 0;
   for (int f = 0; f < mesh.num_faces(); ++f) {
     const Vec2 a = mesh.X.row(mesh.F(f, 0)), b = mesh.X.row(mesh.F(f, 1)),

@@ -177,13 +177,14 @@ RefineOptions refine_options(const TopologyOp& op) {
 
 CoarsenResult Simulation::coarsen(const TopologyOp& op) {
   return triangulation_.coarsen(op.candidates, refine_options(op),
-                                [&h = op.sizing](const Vec2& p) { return h(p); });
+                                [h = SizingLookup(op.sizing)](const Vec2& p) { return h(p); });
 }
 
 std::vector<std::int64_t> Simulation::apply(const TopologyOp& op) {
   std::vector<std::int64_t> ids;
   if (op.kind == TopologyOp::Kind::Refine || op.kind == TopologyOp::Kind::Remesh) {
-    triangulation_.refine(refine_options(op), [&h = op.sizing](const Vec2& p) { return h(p); });
+    triangulation_.refine(refine_options(op),
+                          [h = SizingLookup(op.sizing)](const Vec2& p) { return h(p); });
   } else if (op.kind == TopologyOp::Kind::Coarsen) {
     ids = coarsen(op).removed;
   } else {
