@@ -121,9 +121,11 @@ struct SolverOptions {
   bool stress_stiffness = false;
   /// What the multigrid preconditioner's coarse levels represent (docs/performance.md):
   /// translations only, rotations as well (with smoothed prolongation), or Auto: translations
-  /// while every layer is whole, rotations once a layer is in pieces.
+  /// while every layer is whole, rotations once a layer is in pieces. Auto pays off on sheets
+  /// that come apart into large loose pieces; a sheet that sheds small pieces while still
+  /// under tension solves faster with translations.
   enum class CoarseSpace { Auto, Translations, Rotations };
-  CoarseSpace coarse_space = CoarseSpace::Auto;
+  CoarseSpace coarse_space = CoarseSpace::Translations;
 };
 
 struct TimeOptions {

@@ -403,7 +403,8 @@ SpecPtr<SolverOptions> solver_spec() {
               {{"auto", C::Auto}, {"translations", C::Translations}, {"rotations", C::Rotations}}),
           "",
           "the multigrid's coarse levels: translations, rotations too (smoothed), or auto "
-          "(rotations once a layer is in pieces)"),
+          "(rotations once a layer is in pieces; for sheets that come apart into large loose "
+          "pieces, docs/performance.md)"),
   };
   return spec;
 }

@@ -271,12 +271,13 @@ void Simulation::gather_element_corners() {
 }
 
 void Simulation::rebuild_solvers() {
-  // Once a layer is in pieces, the loose pieces turn and fold almost freely, and the coarse
-  // levels need rotations (and smoothed prolongation) to represent that: on
-  // refinement_comparison torn into 8 pieces, PCG then needs about 17 iterations per substep
-  // instead of 80-100, and the run takes half the time (docs/performance.md). On a whole
-  // sheet translations alone are cheaper. The choice follows from the mesh alone, so a
-  // resumed run makes it again.
+  // solver.coarse_space "auto": once a layer is in pieces, large loose pieces turn and fold
+  // almost freely, and the coarse levels need rotations (and smoothed prolongation) to
+  // represent that: on refinement_comparison torn into 8 pieces, PCG then needs about 17
+  // iterations per substep instead of 80-100, and the run takes half the time. On a whole
+  // sheet, or one that sheds small pieces under tension (foil_tear), translations are cheaper
+  // (docs/performance.md). The choice follows from the mesh alone, so a resumed run makes it
+  // again.
   using C = SolverOptions::CoarseSpace;
   bool rotations = scene_.solver.coarse_space == C::Rotations;
   if (scene_.solver.coarse_space == C::Auto)
