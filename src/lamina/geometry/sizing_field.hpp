@@ -45,7 +45,7 @@ class SizingLookup {
   double cell_ = 1.0;
   Vec2 origin_ = Vec2::Zero();
   int nx_ = 0, ny_ = 0;
-  std::vector<int> start_;   ///< per cell (row-major), its first seed in by_cell_
+  std::vector<int> start_;  ///< per cell (row-major), its first seed in by_cell_
   std::vector<Vec2> by_cell_;
 };
 
