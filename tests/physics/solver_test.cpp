@@ -48,6 +48,52 @@ TEST(Solver, BlockMatrixProductMatchesDense) {
   EXPECT_EQ(A.find(0, 25), -1);
 }
 
+// The row products add each block's rows as Eigen's 3×3 product does, and a copy with the
+// rows in another order (the AMG smoother's sweep order) gives every row's product bit for
+// bit, before and after its values are refreshed.
+TEST(Solver, BlockMatrixRowProductsKeepTheirBitsInAnyRowOrder) {
+  Eigen::MatrixXd dense;
+  const int n = 40;
+  BlockMatrix A = ring_matrix(n, dense);
+  Rng rng(3);
+  Eigen::VectorXd x(3 * n);
+  for (int i = 0; i < 3 * n; ++i) x[i] = rng.uniform(-1, 1) * std::pow(10.0, rng.uniform(-3, 3));
+  for (int i = 0; i < n; ++i) {
+    Vec3 eigen_sum = Vec3::Zero();
+    for (int k = A.row_start()[i]; k < A.row_start()[i + 1]; ++k)
+      eigen_sum += A.block(k) * x.segment<3>(3 * A.cols()[k]);
+    const Vec3 got = A.multiply_row(i, x);
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(got[c], eigen_sum[c]) << "row " << i;
+  }
+  std::vector<int> order;  // odd rows then even ones, both downwards
+  for (int i = n - 1; i >= 0; i -= 2) order.push_back(i);
+  for (int i = n - 2; i >= 0; i -= 2) order.push_back(i);
+  BlockMatrix S;
+  S.gather_rows(A, order, false);
+  auto check = [&]() {
+    ASSERT_EQ(S.block_rows(), n);
+    ASSERT_EQ(S.num_blocks(), A.num_blocks());
+    for (int k = 0; k < n; ++k) {
+      const int i = order[static_cast<std::size_t>(k)];
+      EXPECT_EQ(S.cols()[static_cast<std::size_t>(S.diagonal(k))], i);
+      EXPECT_EQ(Mat3(S.block(S.diagonal(k))), Mat3(A.block(A.diagonal(i))));
+      const Vec3 a = S.multiply_row(k, x), b = A.multiply_row(i, x);
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(a[c], b[c]) << "row " << k << " of the copy";
+      const int skip = S.row_start()[static_cast<std::size_t>(k)] + 1;
+      const Vec3 ae = S.multiply_row_except(k, x, S.diagonal(k), skip);
+      const Vec3 be = A.multiply_row_except(i, x, A.diagonal(i),
+                                            A.row_start()[static_cast<std::size_t>(i)] + 1);
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(ae[c], be[c]) << "row " << k << " without two blocks";
+    }
+  };
+  check();
+  // New values on the same pattern: only they are copied.
+  for (int k = 0; k < A.num_blocks(); ++k) A.block(k) *= 1.0 + 0.01 * k;
+  EXPECT_NE(S.multiply_row(0, x)[0], A.multiply_row(order[0], x)[0]);
+  S.gather_rows(A, order, true);
+  check();
+}
+
 TEST(Solver, PcgSolvesWithFixedNodes) {
   Eigen::MatrixXd dense;
   const int n = 200;

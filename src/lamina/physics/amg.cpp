@@ -639,8 +639,40 @@ void Amg::fill_fine(const BlockMatrix& A, const std::vector<char>& fixed) {
   });
 }
 
+void Amg::gather_smoothing_rows(int l) {
+  Level& f = levels_[at(l)];
+  if (options_.smoother != AmgOptions::Smoother::GaussSeidel || l + 1 == num_levels()) return;
+  // The sweep order is fixed by the structure (setup_structure starts from empty levels).
+  const bool fresh = f.order.empty();
+  if (fresh) {
+    f.color_start.assign(1, 0);
+    if (l == 0 && !group_nodes_.empty()) {
+      unit_rows_.assign(unit_colors_.size(), {});
+      for (std::size_t c = 0; c < unit_colors_.size(); ++c) {
+        for (int unit : unit_colors_[c]) {
+          unit_rows_[c].push_back(static_cast<int>(f.order.size()));
+          if (unit >= 0) {
+            f.order.push_back(unit);
+          } else {
+            const std::vector<int>& m = group_nodes_[at(-1 - unit)];
+            f.order.insert(f.order.end(), m.begin(), m.end());
+          }
+        }
+        f.color_start.push_back(static_cast<int>(f.order.size()));
+      }
+    } else {
+      for (const std::vector<int>& nodes : f.colors) {
+        f.order.insert(f.order.end(), nodes.begin(), nodes.end());
+        f.color_start.push_back(static_cast<int>(f.order.size()));
+      }
+    }
+  }
+  f.S.gather_rows(f.A, f.order, !fresh);
+}
+
 void Amg::refresh_fine(const BlockMatrix& A, const std::vector<char>& fixed) {
   fill_fine(A, fixed);
+  gather_smoothing_rows(0);
   Level& f = levels_[0];
   for_rows(f.n, [&](Index i) {
     f.dinv[at(i)] = f.fixed[at(i)] ? Mat3(Mat3::Zero())
@@ -685,6 +717,7 @@ void Amg::setup_numeric(const BlockMatrix& A, const std::vector<char>& fixed,
         f.A.block(f.A.diagonal(static_cast<int>(i))).diagonal() += f.dead[at(i)];
       });
     }
+    gather_smoothing_rows(l);
     for_rows(f.n, [&](Index i) {
       if (f.fixed[at(i)]) {
         f.dinv[at(i)].setZero();
@@ -804,16 +837,19 @@ void Amg::smooth(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwa
     smooth_units(b, x, forward);
     return;
   }
+  const BlockMatrix& S = f.S;
   const int C = static_cast<int>(f.colors.size());
   for (int sweep = 0; sweep < options_.sweeps; ++sweep) {
     for (int cc = 0; cc < C; ++cc) {
-      const std::vector<int>& nodes = f.colors[at(forward ? cc : C - 1 - cc)];
-      for_rows(static_cast<Index>(nodes.size()), [&](Index k) {
-        const int i = nodes[at(k)];
+      const int c = forward ? cc : C - 1 - cc;
+      const int k0 = f.color_start[at(c)];
+      for_rows(f.color_start[at(c) + 1] - k0, [&](Index q) {
+        const int k = k0 + static_cast<int>(q);  // row k of S is block row i of A
+        const int i = f.order[at(k)];
         if (f.fixed[at(i)]) return;
         // b − Σ_{j≠i} A_ij x_j, as the full row product plus the diagonal term (no branch).
         const Vec3 xi = x.segment<3>(3 * i);
-        const Vec3 s = b.segment<3>(3 * i) - A.multiply_row(i, x) + A.block(A.diagonal(i)) * xi;
+        const Vec3 s = b.segment<3>(3 * i) - S.multiply_row(k, x) + S.block(S.diagonal(k)) * xi;
         x.segment<3>(3 * i) = f.dinv[at(i)] * s;
       });
     }
@@ -823,18 +859,26 @@ void Amg::smooth(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwa
 void Amg::smooth_units(const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const {
   const Level& f = levels_[0];
   const BlockMatrix& A = f.A;
+  const BlockMatrix& S = f.S;  // the members of unit u of colour c at rows unit_rows_[c][u]…
   using Work = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3 * kMaxGroup, 1>;
+  // Block k of A's row i, where it lies in S's row r.
+  const auto in_s = [&](int k, int i, int r) {
+    return k < 0 ? -1 : S.row_start()[at(r)] + (k - A.row_start()[at(i)]);
+  };
   const int C = static_cast<int>(unit_colors_.size());
   for (int sweep = 0; sweep < options_.sweeps; ++sweep) {
     for (int cc = 0; cc < C; ++cc) {
-      const std::vector<int>& units = unit_colors_[at(forward ? cc : C - 1 - cc)];
+      const int c = forward ? cc : C - 1 - cc;
+      const std::vector<int>& units = unit_colors_[at(c)];
+      const std::vector<int>& rows = unit_rows_[at(c)];
       for_rows(static_cast<Index>(units.size()), [&](Index u) {
         const int unit = units[at(u)];
+        const int r = rows[at(u)];
         if (unit >= 0) {
           const int i = unit;
           if (f.fixed[at(i)]) return;
           const Vec3 xi = x.segment<3>(3 * i);
-          const Vec3 s = b.segment<3>(3 * i) - A.multiply_row(i, x) + A.block(A.diagonal(i)) * xi;
+          const Vec3 s = b.segment<3>(3 * i) - S.multiply_row(r, x) + S.block(S.diagonal(r)) * xi;
           x.segment<3>(3 * i) = f.dinv[at(i)] * s;
           return;
         }
@@ -843,11 +887,12 @@ void Amg::smooth_units(const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwar
         const std::array<int, 4>& pair = pair_[g];
         if (pair[0] >= 0) {  // two layers: flat arrays, fixed-size 6×6 arithmetic
           const int i = pair[0], j = pair[1];
-          const int bij = pair[2], bji = pair[3];
+          const int bij = in_s(pair[2], i, r), bji = in_s(pair[3], j, r + 1);
           // b − Σ A x over the rows' blocks outside the pair (its own four are in the inverse).
           Eigen::Matrix<double, 6, 1> s2;
-          s2.head<3>() = b.segment<3>(3 * i) - A.multiply_row_except(i, x, A.diagonal(i), bij);
-          s2.tail<3>() = b.segment<3>(3 * j) - A.multiply_row_except(j, x, A.diagonal(j), bji);
+          s2.head<3>() = b.segment<3>(3 * i) - S.multiply_row_except(r, x, S.diagonal(r), bij);
+          s2.tail<3>() =
+              b.segment<3>(3 * j) - S.multiply_row_except(r + 1, x, S.diagonal(r + 1), bji);
           const Eigen::Matrix<double, 6, 1> y2 =
               Eigen::Map<const Eigen::Matrix<double, 6, 6>>(pair_inv_.data() + 36 * g) * s2;
           if (!f.fixed[at(i)]) x.segment<3>(3 * i) = y2.head<3>();
@@ -858,7 +903,7 @@ void Amg::smooth_units(const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwar
         const int k = static_cast<int>(m.size());
         Work s(3 * k), y(3 * k);
         for (int p = 0; p < k; ++p) {
-          Vec3 sp = b.segment<3>(3 * m[at(p)]) - A.multiply_row(m[at(p)], x);
+          Vec3 sp = b.segment<3>(3 * m[at(p)]) - S.multiply_row(r + p, x);
           for (int q = 0; q < k; ++q) {
             const int blk = group_blocks_[g][at(p * k + q)];
             if (blk >= 0) sp += A.block(blk) * x.segment<3>(3 * m[at(q)]);

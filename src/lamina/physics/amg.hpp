@@ -118,7 +118,15 @@ class Amg final : public Preconditioner {
     std::vector<Vec3> dead;                ///< |n| 1 on unknowns whose column of P is zero
     std::vector<Mat3> dinv;                ///< inverted diagonal blocks, zero on fixed rows
     std::vector<std::vector<int>> colors;  ///< block rows per colour, for Gauss–Seidel
-    std::vector<Mat36> B;                  ///< |n| rows of the near-null space
+    // The Gauss–Seidel smoother's copy of A, its rows in sweep order: colour after colour (on
+    // level 0 with groups, unit colour after unit colour, a group's members together), so a
+    // sweep reads it front to back. The rows of one colour lie all over A, and the jumps
+    // between them kept the hardware from fetching ahead (a sweep at 50 K triangles took 2–3×
+    // as long as reading the same rows in order). Same rows, same bits.
+    BlockMatrix S;
+    std::vector<int> order;        ///< block row of A of each row of S
+    std::vector<int> color_start;  ///< colour c: rows [color_start[c], color_start[c + 1]) of S
+    std::vector<Mat36> B;          ///< |n| rows of the near-null space
     // Transfer to the next level (empty on the coarsest).
     std::vector<int> aggregate;              ///< |n| aggregate of each block row
     std::vector<int> member_start, members;  ///< aggregate → its block rows, increasing
@@ -148,6 +156,7 @@ class Amg final : public Preconditioner {
   double spectral_radius(int l) const;
   const BlockMatrix& matrix(int l) const;
   void fill_fine(const BlockMatrix& A, const std::vector<char>& fixed);
+  void gather_smoothing_rows(int l);
   void cycle(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
   void smooth(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const;
   void smooth_units(const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const;
@@ -166,6 +175,7 @@ class Amg final : public Preconditioner {
   std::vector<std::array<int, 4>> pair_;
   std::vector<double> pair_inv_;
   std::vector<std::vector<int>> unit_colors_;
+  std::vector<std::vector<int>> unit_rows_;  ///< per unit of unit_colors_, its first row of S
 
   AmgOptions options_;
   std::vector<Level> levels_;

@@ -49,27 +49,79 @@ int BlockMatrix::find(int i, int j) const {
   return (it != e && *it == j) ? static_cast<int>(it - col_.begin()) : -1;
 }
 
+void BlockMatrix::gather_rows(const BlockMatrix& A, const std::vector<int>& rows,
+                              bool values_only) {
+  const std::size_t n = rows.size();
+  if (!values_only) {
+    row_start_.assign(n + 1, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto i = static_cast<std::size_t>(rows[k]);
+      row_start_[k + 1] = row_start_[k] + A.row_start_[i + 1] - A.row_start_[i];
+    }
+    col_.resize(static_cast<std::size_t>(row_start_[n]));
+    diag_.resize(n);
+    val_.resize(9 * col_.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto i = static_cast<std::size_t>(rows[k]);
+      std::copy(A.col_.begin() + A.row_start_[i], A.col_.begin() + A.row_start_[i + 1],
+                col_.begin() + row_start_[k]);
+      diag_[k] = A.diag_[i] < 0 ? -1 : row_start_[k] + (A.diag_[i] - A.row_start_[i]);
+    }
+  }
+  parallel_for(static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t k) {
+    const auto i = static_cast<std::size_t>(rows[static_cast<std::size_t>(k)]);
+    std::copy(
+        A.val_.begin() + 9 * static_cast<std::ptrdiff_t>(A.row_start_[i]),
+        A.val_.begin() + 9 * static_cast<std::ptrdiff_t>(A.row_start_[i + 1]),
+        val_.begin() + 9 * static_cast<std::ptrdiff_t>(row_start_[static_cast<std::size_t>(k)]));
+  });
+}
+
 void BlockMatrix::set_zero() {
   parallel_for(static_cast<std::ptrdiff_t>(val_.size() / 9),
                [&](std::ptrdiff_t k) { std::fill_n(val_.data() + 9 * k, 9, 0.0); });
 }
 
+// The row products are the solver's inner loop. They run over raw pointers with the sums in
+// locals (through Eigen's maps, the compiler reloaded the arrays' addresses and stored the
+// partial sum at every block, since the result might alias them), and add each block's
+// row as (a·x₀ + b·x₁) + c·x₂, the order Eigen's 3×3 product uses, so the bits are the same.
+namespace {
+
+inline void add_block_product(const double* m, const double* y, double& s0, double& s1,
+                              double& s2) {
+  const double y0 = y[0], y1 = y[1], y2 = y[2];
+  s0 += (m[0] * y0 + m[1] * y1) + m[2] * y2;
+  s1 += (m[3] * y0 + m[4] * y1) + m[5] * y2;
+  s2 += (m[6] * y0 + m[7] * y1) + m[8] * y2;
+}
+
+}  // namespace
+
 Vec3 BlockMatrix::multiply_row(int i, const Eigen::VectorXd& x) const {
-  Vec3 s = Vec3::Zero();
-  for (int k = row_start_[static_cast<std::size_t>(i)];
-       k < row_start_[static_cast<std::size_t>(i) + 1]; ++k)
-    s += block(k) * x.segment<3>(3 * col_[static_cast<std::size_t>(k)]);
-  return s;
+  const int* col = col_.data();
+  const double* val = val_.data();
+  const double* xv = x.data();
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+  const int end = row_start_[static_cast<std::size_t>(i) + 1];
+  for (int k = row_start_[static_cast<std::size_t>(i)]; k < end; ++k)
+    add_block_product(val + 9 * static_cast<std::ptrdiff_t>(k),
+                      xv + 3 * static_cast<std::ptrdiff_t>(col[k]), s0, s1, s2);
+  return Vec3(s0, s1, s2);
 }
 
 Vec3 BlockMatrix::multiply_row_except(int i, const Eigen::VectorXd& x, int skip_a,
                                       int skip_b) const {
-  Vec3 s = Vec3::Zero();
-  for (int k = row_start_[static_cast<std::size_t>(i)];
-       k < row_start_[static_cast<std::size_t>(i) + 1]; ++k)
+  const int* col = col_.data();
+  const double* val = val_.data();
+  const double* xv = x.data();
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+  const int end = row_start_[static_cast<std::size_t>(i) + 1];
+  for (int k = row_start_[static_cast<std::size_t>(i)]; k < end; ++k)
     if (k != skip_a && k != skip_b)
-      s += block(k) * x.segment<3>(3 * col_[static_cast<std::size_t>(k)]);
-  return s;
+      add_block_product(val + 9 * static_cast<std::ptrdiff_t>(k),
+                        xv + 3 * static_cast<std::ptrdiff_t>(col[k]), s0, s1, s2);
+  return Vec3(s0, s1, s2);
 }
 
 void BlockMatrix::multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {

@@ -46,6 +46,14 @@ class BlockMatrix {
   /// Row i times x without the blocks of index `skip_a` and `skip_b` (−1 skips none).
   Vec3 multiply_row_except(int i, const Eigen::VectorXd& x, int skip_a, int skip_b) const;
 
+  /// This matrix becomes A's rows in the order `rows`: its row k is row rows[k] of A, the
+  /// same blocks in the same order (columns keep A's numbering), so multiply_row(k, x) here
+  /// gives multiply_row(rows[k], x) there bit for bit. A sweep that visits A's rows in that
+  /// order (a Gauss–Seidel colour after colour) then reads the values front to back instead
+  /// of jumping through A. With `values_only` the pattern is that of the last call (same A
+  /// pattern, same rows) and only the values are copied. Reuses this matrix's storage.
+  void gather_rows(const BlockMatrix& A, const std::vector<int>& rows, bool values_only);
+
   const std::vector<int>& row_start() const { return row_start_; }
   const std::vector<int>& cols() const { return col_; }
 
