@@ -120,9 +120,10 @@ class Amg final : public Preconditioner {
     std::vector<std::vector<int>> colors;  ///< block rows per colour, for Gauss–Seidel
     // The Gauss–Seidel smoother's copy of A, its rows in sweep order: colour after colour (on
     // level 0 with groups, unit colour after unit colour, a group's members together), so a
-    // sweep reads it front to back. The rows of one colour lie all over A, and the jumps
-    // between them kept the hardware from fetching ahead (a sweep at 50 K triangles took 2–3×
-    // as long as reading the same rows in order). Same rows, same bits.
+    // sweep reads it front to back. The rows of one colour lie all over A, and jumping between
+    // them defeats the hardware's read-ahead: on a synthetic matrix of 25 K block rows, one
+    // sweep colour by colour took 2.5–3× as long as over the same rows stored in that order
+    // (1.45× at 5 K rows). Same rows, same bits.
     BlockMatrix S;
     std::vector<int> order;        ///< block row of A of each row of S
     std::vector<int> color_start;  ///< colour c: rows [color_start[c], color_start[c + 1]) of S
