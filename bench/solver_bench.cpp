@@ -1,7 +1,8 @@
 // Time of one substep (assembly, preconditioner setup, PCG, strain limiting) on a 1 m × 1 m
 // paper sheet hanging from its two top corners, for block-Jacobi and multigrid preconditioning
 // at 1 and 2 threads. Prints ms per substep split by stage, PCG iterations and peak memory;
-// never fails on time. The sheet touches no obstacle, so contact costs nothing here.
+// never fails on time. The sheet touches no obstacle, so contact costs nothing here;
+// BM_DrapeLayers (layers_bench.cpp) prints the split with a body under the sheet.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <tbb/global_control.h>

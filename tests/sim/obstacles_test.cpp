@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "lamina/sim/frame_stats.hpp"
 #include "sim_fixture.hpp"
 
 namespace lamina {
@@ -114,6 +115,35 @@ TEST(DynamicBall, BallDroppedOnHeldSheetSlowsDownAndPushesTheSheet) {
   EXPECT_GT(z, 0.15 - 0.5 * 9.81 * sim.time() * sim.time() + 0.05);
   // And the sheet under it sagged.
   EXPECT_LT(sim.state().x.col(2).minCoeff(), -0.01);
+}
+
+// stats.jsonl splits the dynamics stage into assembly, setup, PCG, strain limiting and
+// contact: each part is a real share of the stage, they add up to no more than it, and with a
+// body on the sheet contact takes time too.
+TEST(DynamicBall, TheDynamicsSplitAddsUpToTheStage) {
+  const Scene scene = test::scene_from(R"({
+    "version": 1, "fracture": { "enabled": false }, "time": { "fps": 60, "substeps": 10, "frames": 4 },
+    "materials": { "paper": {} },
+    "sheet": { "size": [0.4, 0.4], "placement": { "origin": [-0.2, -0.2, 0] } },
+    "mesh": { "max_edge": 0.03 },
+    "handles": [ { "region": { "circle": { "center": [0, 0], "radius": 0.02 } } } ],
+    "obstacles": [ { "type": "sphere", "center": [0.2, 0.2, 0.0], "radius": 0.05 } ]
+  })");
+  Simulation sim(scene);
+  for (int f = 0; f < scene.time.frames; ++f) {
+    const FrameStats st = sim.advance_frame();
+    SCOPED_TRACE("frame " + std::to_string(st.frame));
+    for (double part : {st.assembly_ms, st.setup_ms, st.pcg_ms, st.limit_ms, st.contact_ms})
+      EXPECT_GT(part, 0.0);
+    const double sum = st.assembly_ms + st.setup_ms + st.pcg_ms + st.limit_ms + st.contact_ms;
+    EXPECT_LE(sum, st.dynamics_ms);
+    // The steps are most of the stage; the rest is bookkeeping (targets, springs, order).
+    EXPECT_GT(sum, 0.5 * st.dynamics_ms);
+    const nlohmann::ordered_json j = to_json(st);
+    const auto& split = j.at("dynamics_split_ms");
+    EXPECT_DOUBLE_EQ(split.at("pcg").get<double>(), st.pcg_ms);
+    EXPECT_NEAR(split.at("other").get<double>(), st.dynamics_ms - sum, 1e-9 * st.dynamics_ms);
+  }
 }
 
 // A sheet on a plane inclined at θ = 20° (tan θ = 0.364), mass damping and air drag off:

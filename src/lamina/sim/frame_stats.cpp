@@ -1,5 +1,7 @@
 #include "lamina/sim/frame_stats.hpp"
 
+#include <algorithm>
+
 namespace lamina {
 namespace {
 nlohmann::ordered_json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
@@ -15,6 +17,12 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
                    {"fracture", s.fracture_ms},
                    {"output", s.output_ms}};
   j["fracture_split_ms"] = {{"cut_loop", s.cut_loop_ms}, {"after_cuts", s.after_cuts_ms}};
+  // What the five steps leave of the stage: targets, body shares, layer order, springs.
+  const double steps = s.assembly_ms + s.setup_ms + s.pcg_ms + s.limit_ms + s.contact_ms;
+  j["dynamics_split_ms"] = {
+      {"assembly", s.assembly_ms}, {"setup", s.setup_ms},
+      {"pcg", s.pcg_ms},           {"limit", s.limit_ms},
+      {"contact", s.contact_ms},   {"other", std::max(0.0, s.dynamics_ms - steps)}};
   j["triangles"] = s.triangles;
   j["vertices"] = s.vertices;
   j["nodes"] = s.nodes;

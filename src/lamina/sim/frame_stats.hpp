@@ -29,6 +29,9 @@ struct FrameStats {
   /// The fracture stage in two: the cut loop (cuts, local updates, tests, relaxation) and
   /// what follows it once per frame that cut (solver rebuild, strain limiting, contact).
   double cut_loop_ms = 0.0, after_cuts_ms = 0.0;
+  /// The dynamics stage by step, summed over the frame's substeps: the system's assembly,
+  /// the preconditioner's setup, PCG, strain limiting and contact (every body's push-out).
+  double assembly_ms = 0.0, setup_ms = 0.0, pcg_ms = 0.0, limit_ms = 0.0, contact_ms = 0.0;
   int triangles = 0;
   int vertices = 0;
   std::vector<int> nodes;          ///< per layer

@@ -796,6 +796,9 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
   const StepReport rep = integrator_->step(model_, state_, pinned_, target, so, reaction,
                                            shares.empty() ? nullptr : &shares);
   stats.pcg_iterations += rep.pcg.iterations;
+  stats.assembly_ms += 1e3 * rep.assembly_seconds;
+  stats.setup_ms += 1e3 * rep.setup_seconds;
+  stats.pcg_ms += 1e3 * (rep.solve_seconds - rep.setup_seconds);
   if (rep.pcg.breakdown)
     throw Error(
         ErrorKind::Simulation, node_where(frame_ + 1, substep_count_, "dynamics"),
@@ -830,12 +833,14 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
   // below sees the sheet they stretched and can push back on them (their nodes carry their
   // mass); kinematic bodies, which the sheet cannot move, are met after it.
   std::vector<char> touched(static_cast<std::size_t>(N), 0);
+  auto t_step = Clock::now();
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
     if (!scene_.obstacles[k].dynamic) continue;
     RigidPose end = obstacles_[k].pose;
     end.translation += dt * obstacles_[k].velocity;
     collide(k, end, obstacles_[k].velocity, dt, x_start, touched, stats);
   }
+  stats.contact_ms += ms_since(t_step);
   shares.clear();
   share_body.clear();
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
@@ -850,8 +855,10 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
   // into pinned nodes.
   const Points3 x_unlimited = state_.x;
   Points3 limiter_impulse;
+  t_step = Clock::now();
   const StrainLimitReport lim = limiter_->apply(
       model_, state_.x, state_.v, pinned_, limit_options(scene_), dt, nullptr, &limiter_impulse);
+  stats.limit_ms += ms_since(t_step);
   stats.max_stretch = lim.max_stretch;
   std::vector<Vec3> handle_limiter(handles_.size(), Vec3::Zero());  // impulse on the sheet
   for (std::size_t h = 0; h < handles_.size(); ++h) {
@@ -895,6 +902,7 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
 
   // Every body where it ends the substep pushes the sheet out once more (the limiter may
   // have pulled nodes in); contact has the last word.
+  t_step = Clock::now();
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
     const ObstacleState& ob = obstacles_[k];
     RigidPose end;
@@ -909,6 +917,7 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
     }
     collide(k, end, vel, dt, x_unlimited, touched, stats);
   }
+  stats.contact_ms += ms_since(t_step);
   check_finite("collisions");
   stats.contact_limit_conflicts += count_conflicts(touched);
 
@@ -963,6 +972,11 @@ FrameStats Simulation::advance_frame() {
   m.contact_limit_conflicts = stats.contact_limit_conflicts;
   m.layer_swaps = stats.layer_swaps;
   m.dynamics_ms = stats.dynamics_ms;
+  m.assembly_ms = stats.assembly_ms;
+  m.setup_ms = stats.setup_ms;
+  m.pcg_ms = stats.pcg_ms;
+  m.limit_ms = stats.limit_ms;
+  m.contact_ms = stats.contact_ms;
   m.wall_ms = ms_since(t_frame);
   return m;
 }
