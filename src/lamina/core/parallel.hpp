@@ -52,7 +52,12 @@ double parallel_sum(std::ptrdiff_t n, const Body& body) {
 template <class Body>
 double parallel_max(std::ptrdiff_t n, double init, const Body& body) {
   const std::ptrdiff_t chunks = (n + kChunk - 1) / kChunk;
-  std::vector<double> partial(static_cast<std::size_t>(std::max<std::ptrdiff_t>(chunks, 1)), init);
+  if (chunks <= 1) {  // one chunk: no task to hand out (the strain limiter's small colours)
+    double m = init;
+    for (std::ptrdiff_t i = 0; i < n; ++i) m = std::max(m, body(i));
+    return m;
+  }
+  std::vector<double> partial(static_cast<std::size_t>(chunks), init);
   tbb::parallel_for(std::ptrdiff_t(0), chunks, [&](std::ptrdiff_t c) {
     const std::ptrdiff_t lo = c * kChunk, hi = std::min(n, lo + kChunk);
     double m = init;
