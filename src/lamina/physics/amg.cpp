@@ -859,7 +859,7 @@ void Amg::smooth(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwa
 void Amg::smooth_units(const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const {
   const Level& f = levels_[0];
   const BlockMatrix& A = f.A;
-  const BlockMatrix& S = f.S;  // the members of unit u of colour c at rows unit_rows_[c][u]…
+  const BlockMatrix& S = f.S;  // unit u of colour c starts at row unit_rows_[c][u] of S
   using Work = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3 * kMaxGroup, 1>;
   // Block k of A's row i, where it lies in S's row r.
   const auto in_s = [&](int k, int i, int r) {
