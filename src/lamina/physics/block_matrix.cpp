@@ -88,40 +88,36 @@ void BlockMatrix::set_zero() {
 // row as (a·x₀ + b·x₁) + c·x₂, the order Eigen's 3×3 product uses, so the bits are the same.
 namespace {
 
-inline void add_block_product(const double* m, const double* y, double& s0, double& s1,
-                              double& s2) {
-  const double y0 = y[0], y1 = y[1], y2 = y[2];
-  s0 += (m[0] * y0 + m[1] * y1) + m[2] * y2;
-  s1 += (m[3] * y0 + m[4] * y1) + m[5] * y2;
-  s2 += (m[6] * y0 + m[7] * y1) + m[8] * y2;
+// Σ_k A_k x_col(k) over the blocks k in [begin, end) that `keep` accepts.
+template <class Keep>
+Vec3 row_product(const int* col, const double* val, const double* x, int begin, int end,
+                 Keep keep) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+  for (int k = begin; k < end; ++k) {
+    if (!keep(k)) continue;
+    const double* m = val + 9 * static_cast<std::ptrdiff_t>(k);
+    const double* y = x + 3 * static_cast<std::ptrdiff_t>(col[k]);
+    const double y0 = y[0], y1 = y[1], y2 = y[2];
+    s0 += (m[0] * y0 + m[1] * y1) + m[2] * y2;
+    s1 += (m[3] * y0 + m[4] * y1) + m[5] * y2;
+    s2 += (m[6] * y0 + m[7] * y1) + m[8] * y2;
+  }
+  return Vec3(s0, s1, s2);
 }
 
 }  // namespace
 
 Vec3 BlockMatrix::multiply_row(int i, const Eigen::VectorXd& x) const {
-  const int* col = col_.data();
-  const double* val = val_.data();
-  const double* xv = x.data();
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0;
-  const int end = row_start_[static_cast<std::size_t>(i) + 1];
-  for (int k = row_start_[static_cast<std::size_t>(i)]; k < end; ++k)
-    add_block_product(val + 9 * static_cast<std::ptrdiff_t>(k),
-                      xv + 3 * static_cast<std::ptrdiff_t>(col[k]), s0, s1, s2);
-  return Vec3(s0, s1, s2);
+  const auto row = static_cast<std::size_t>(i);
+  return row_product(col_.data(), val_.data(), x.data(), row_start_[row], row_start_[row + 1],
+                     [](int) { return true; });
 }
 
 Vec3 BlockMatrix::multiply_row_except(int i, const Eigen::VectorXd& x, int skip_a,
                                       int skip_b) const {
-  const int* col = col_.data();
-  const double* val = val_.data();
-  const double* xv = x.data();
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0;
-  const int end = row_start_[static_cast<std::size_t>(i) + 1];
-  for (int k = row_start_[static_cast<std::size_t>(i)]; k < end; ++k)
-    if (k != skip_a && k != skip_b)
-      add_block_product(val + 9 * static_cast<std::ptrdiff_t>(k),
-                        xv + 3 * static_cast<std::ptrdiff_t>(col[k]), s0, s1, s2);
-  return Vec3(s0, s1, s2);
+  const auto row = static_cast<std::size_t>(i);
+  return row_product(col_.data(), val_.data(), x.data(), row_start_[row], row_start_[row + 1],
+                     [=](int k) { return k != skip_a && k != skip_b; });
 }
 
 void BlockMatrix::multiply(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
