@@ -56,6 +56,10 @@ TEST(Solver, BlockMatrixRowProductsKeepTheirBitsInAnyRowOrder) {
   const int n = 40;
   BlockMatrix A = ring_matrix(n, dense);
   Rng rng(3);
+  // Blocks that are not symmetric, so that a block read transposed shows.
+  for (int k = 0; k < A.num_blocks(); ++k)
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) A.block(k)(a, b) += rng.uniform(-1, 1);
   Eigen::VectorXd x(3 * n);
   for (int i = 0; i < 3 * n; ++i) x[i] = rng.uniform(-1, 1) * std::pow(10.0, rng.uniform(-3, 3));
   for (int i = 0; i < n; ++i) {
@@ -68,7 +72,7 @@ TEST(Solver, BlockMatrixRowProductsKeepTheirBitsInAnyRowOrder) {
   std::vector<int> order;  // odd rows then even ones, both downwards
   for (int i = n - 1; i >= 0; i -= 2) order.push_back(i);
   for (int i = n - 2; i >= 0; i -= 2) order.push_back(i);
-  BlockMatrix S;
+  SweepMatrix S;
   S.gather_rows(A, order, false);
   auto check = [&]() {
     ASSERT_EQ(S.block_rows(), n);
@@ -76,7 +80,7 @@ TEST(Solver, BlockMatrixRowProductsKeepTheirBitsInAnyRowOrder) {
     for (int k = 0; k < n; ++k) {
       const int i = order[static_cast<std::size_t>(k)];
       EXPECT_EQ(S.cols()[static_cast<std::size_t>(S.diagonal(k))], i);
-      EXPECT_EQ(Mat3(S.block(S.diagonal(k))), Mat3(A.block(A.diagonal(i))));
+      EXPECT_EQ(S.block(S.diagonal(k)), Mat3(A.block(A.diagonal(i))));
       const Vec3 a = S.multiply_row(k, x), b = A.multiply_row(i, x);
       for (int c = 0; c < 3; ++c) EXPECT_EQ(a[c], b[c]) << "row " << k << " of the copy";
       const int skip = S.row_start()[static_cast<std::size_t>(k)] + 1;
@@ -84,14 +88,33 @@ TEST(Solver, BlockMatrixRowProductsKeepTheirBitsInAnyRowOrder) {
       const Vec3 be = A.multiply_row_except(i, x, A.diagonal(i),
                                             A.row_start()[static_cast<std::size_t>(i)] + 1);
       for (int c = 0; c < 3; ++c) EXPECT_EQ(ae[c], be[c]) << "row " << k << " without two blocks";
+      // One block against a vector, as Eigen multiplies it.
+      for (int blk = S.row_start()[static_cast<std::size_t>(k)];
+           blk < S.row_start()[static_cast<std::size_t>(k) + 1]; ++blk) {
+        const Vec3 y = x.segment<3>(3 * S.cols()[static_cast<std::size_t>(blk)]);
+        const int in_a = A.row_start()[static_cast<std::size_t>(i)] +
+                         (blk - S.row_start()[static_cast<std::size_t>(k)]);
+        const Vec3 eigen_product = A.block(in_a) * y;
+        const Vec3 got = S.multiply_block(blk, y);
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(got[c], eigen_product[c]) << "block " << blk;
+      }
     }
   };
-  check();
+  // Both kernels: four lanes wide where the processor has AVX, and the portable one.
+  const bool wide = S.vectorized();
+  for (bool vectorized : {true, false}) {
+    S.set_vectorized(vectorized);
+    EXPECT_EQ(S.vectorized(), vectorized && wide);
+    check();
+  }
   // New values on the same pattern: only they are copied.
   for (int k = 0; k < A.num_blocks(); ++k) A.block(k) *= 1.0 + 0.01 * k;
   EXPECT_NE(S.multiply_row(0, x)[0], A.multiply_row(order[0], x)[0]);
   S.gather_rows(A, order, true);
-  check();
+  for (bool vectorized : {true, false}) {
+    S.set_vectorized(vectorized);
+    check();
+  }
 }
 
 TEST(Solver, PcgSolvesWithFixedNodes) {

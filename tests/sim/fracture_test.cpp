@@ -107,9 +107,20 @@ FrameStats run(Simulation& sim, int frames, int* cuts = nullptr) {
     EXPECT_NEAR(last.cut_loop_ms + last.after_cuts_ms, last.fracture_ms,
                 1e-9 * (1.0 + last.fracture_ms));
     EXPECT_GT(last.cut_loop_ms, 0.0);
+    // The loop's own steps lie inside it; every frame tests its nodes, and a frame that cut
+    // changed the topology (and relaxed, where relaxation is on).
+    EXPECT_LE(last.tests_ms + last.topology_ms + last.relax_ms, last.cut_loop_ms);
+    EXPECT_GT(last.tests_ms, 0.0);
     if (last.new_cuts > 0) {
       EXPECT_GT(last.after_cuts_ms, 0.0) << "frame " << last.frame;
+      EXPECT_GT(last.topology_ms, 0.0) << "frame " << last.frame;
+      EXPECT_GT(last.relax_ms + (sim.scene().fracture.relaxation ? 0.0 : 1.0), 0.0)
+          << "frame " << last.frame;
     }
+    const nlohmann::ordered_json split = to_json(last).at("fracture_split_ms");
+    EXPECT_DOUBLE_EQ(split.at("tests").get<double>(), last.tests_ms);
+    EXPECT_DOUBLE_EQ(split.at("topology").get<double>(), last.topology_ms);
+    EXPECT_DOUBLE_EQ(split.at("relax").get<double>(), last.relax_ms);
   }
   if (cuts) *cuts = total;
   return last;

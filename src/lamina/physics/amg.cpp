@@ -512,9 +512,13 @@ double Amg::spectral_radius(int l) const {
   };
   double rho = 0.0;
   double vn = norm(v);
+  const bool by_sweep_rows = f.S.block_rows() == f.n;  // the same products, faster
   for (int it = 0; it < 12 && vn > 0.0; ++it) {
-    for_rows(n, [&](Index i) {
-      w.segment<3>(3 * i) = f.dinv[at(i)] * A.multiply_row(static_cast<int>(i), v) / vn;
+    for_rows(n, [&](Index k) {
+      const Index i = by_sweep_rows ? f.order[at(k)] : k;
+      const Vec3 Av = by_sweep_rows ? f.S.multiply_row(static_cast<int>(k), v)
+                                    : A.multiply_row(static_cast<int>(i), v);
+      w.segment<3>(3 * i) = f.dinv[at(i)] * Av / vn;
     });
     const double wn = norm(w);
     rho = wn;
@@ -837,7 +841,7 @@ void Amg::smooth(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwa
     smooth_units(b, x, forward);
     return;
   }
-  const BlockMatrix& S = f.S;
+  const SweepMatrix& S = f.S;
   const int C = static_cast<int>(f.colors.size());
   for (int sweep = 0; sweep < options_.sweeps; ++sweep) {
     for (int cc = 0; cc < C; ++cc) {
@@ -849,7 +853,8 @@ void Amg::smooth(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwa
         if (f.fixed[at(i)]) return;
         // b − Σ_{j≠i} A_ij x_j, as the full row product plus the diagonal term (no branch).
         const Vec3 xi = x.segment<3>(3 * i);
-        const Vec3 s = b.segment<3>(3 * i) - S.multiply_row(k, x) + S.block(S.diagonal(k)) * xi;
+        const Vec3 s =
+            b.segment<3>(3 * i) - S.multiply_row(k, x) + S.multiply_block(S.diagonal(k), xi);
         x.segment<3>(3 * i) = f.dinv[at(i)] * s;
       });
     }
@@ -859,7 +864,7 @@ void Amg::smooth(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwa
 void Amg::smooth_units(const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forward) const {
   const Level& f = levels_[0];
   const BlockMatrix& A = f.A;
-  const BlockMatrix& S = f.S;  // unit u of colour c starts at row unit_rows_[c][u] of S
+  const SweepMatrix& S = f.S;  // unit u of colour c starts at row unit_rows_[c][u] of S
   using Work = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3 * kMaxGroup, 1>;
   // Block k of A's row i, where it lies in S's row r.
   const auto in_s = [&](int k, int i, int r) {
@@ -878,7 +883,8 @@ void Amg::smooth_units(const Eigen::VectorXd& b, Eigen::VectorXd& x, bool forwar
           const int i = unit;
           if (f.fixed[at(i)]) return;
           const Vec3 xi = x.segment<3>(3 * i);
-          const Vec3 s = b.segment<3>(3 * i) - S.multiply_row(r, x) + S.block(S.diagonal(r)) * xi;
+          const Vec3 s =
+              b.segment<3>(3 * i) - S.multiply_row(r, x) + S.multiply_block(S.diagonal(r), xi);
           x.segment<3>(3 * i) = f.dinv[at(i)] * s;
           return;
         }
@@ -931,12 +937,17 @@ void Amg::cycle(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
   x.setZero();
   smooth(l, b, x, true);
 
-  // Restrict the residual: r_c = Pᵀ r.
-  for_rows(f.n, [&](Index i) {
+  // Restrict the residual: r_c = Pᵀ r. The smoother's copy of the rows gives the same
+  // products faster, where there is one.
+  const bool by_sweep_rows = f.S.block_rows() == f.n;
+  for_rows(f.n, [&](Index k) {
+    const Index i = by_sweep_rows ? f.order[at(k)] : k;
     if (f.fixed[at(i)]) {
       f.r.segment<3>(3 * i).setZero();
     } else {
-      f.r.segment<3>(3 * i) = b.segment<3>(3 * i) - A.multiply_row(static_cast<int>(i), x);
+      f.r.segment<3>(3 * i) =
+          b.segment<3>(3 * i) - (by_sweep_rows ? f.S.multiply_row(static_cast<int>(k), x)
+                                               : A.multiply_row(static_cast<int>(i), x));
     }
   });
   if (options_.rotations) {

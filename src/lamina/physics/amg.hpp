@@ -123,8 +123,8 @@ class Amg final : public Preconditioner {
     // sweep reads it front to back. The rows of one colour lie all over A, and jumping between
     // them defeats the hardware's read-ahead: on a synthetic matrix of 25 K block rows, one
     // sweep colour by colour took 2.5–3× as long as over the same rows stored in that order
-    // (1.45× at 5 K rows). Same rows, same bits.
-    BlockMatrix S;
+    // (1.45× at 5 K rows). Same rows, same bits. The residual of the V-cycle reads it too.
+    SweepMatrix S;
     std::vector<int> order;        ///< block row of A of each row of S
     std::vector<int> color_start;  ///< colour c: rows [color_start[c], color_start[c + 1]) of S
     std::vector<Mat36> B;          ///< |n| rows of the near-null space

@@ -46,22 +46,62 @@ class BlockMatrix {
   /// Row i times x without the blocks of index `skip_a` and `skip_b` (−1 skips none).
   Vec3 multiply_row_except(int i, const Eigen::VectorXd& x, int skip_a, int skip_b) const;
 
-  /// This matrix becomes A's rows in the order `rows`: its row k is row rows[k] of A, the
-  /// same blocks in the same order (columns keep A's numbering), so multiply_row(k, x) here
-  /// gives multiply_row(rows[k], x) there bit for bit. A sweep that visits A's rows in that
-  /// order (a Gauss–Seidel colour after colour) then reads the values front to back instead
-  /// of jumping through A. With `values_only` the pattern is that of the last call (same A
-  /// pattern, same rows) and only the values are copied. Reuses this matrix's storage.
-  void gather_rows(const BlockMatrix& A, const std::vector<int>& rows, bool values_only);
-
   const std::vector<int>& row_start() const { return row_start_; }
   const std::vector<int>& cols() const { return col_; }
+
+ private:
+  friend class SweepMatrix;
+  std::vector<int> row_start_{0};
+  std::vector<int> col_;
+  std::vector<int> diag_;
+  std::vector<double> val_;
+};
+
+/// Some rows of a BlockMatrix, in a chosen order and stored for fast row products: what a
+/// Gauss–Seidel sweep reads. Row k is row rows[k] of A, the same blocks in the same order
+/// (columns keep A's numbering), so a sweep that visits A's rows in that order (colour after
+/// colour) reads the values front to back instead of jumping through A.
+///
+/// Each block is stored by columns, so that its product is three column updates; on a
+/// processor with AVX those run four lanes wide, one lane per row of the block. Every row's
+/// sum keeps BlockMatrix::multiply_row's association, (a·x₀ + b·x₁) + c·x₂ block after
+/// block, with no fused multiply–add, so every product here has the bits of the same product
+/// there, with or without AVX.
+class SweepMatrix {
+ public:
+  /// This matrix becomes A's rows in the order `rows`. With `values_only` the pattern is
+  /// that of the last call (same A pattern, same rows) and only the values are copied.
+  /// Reuses this matrix's storage.
+  void gather_rows(const BlockMatrix& A, const std::vector<int>& rows, bool values_only);
+
+  int block_rows() const { return static_cast<int>(row_start_.size()) - 1; }
+  int num_blocks() const { return static_cast<int>(col_.size()); }
+  int diagonal(int k) const { return diag_[static_cast<std::size_t>(k)]; }
+  const std::vector<int>& row_start() const { return row_start_; }
+  const std::vector<int>& cols() const { return col_; }
+  /// The 3×3 block with index `b`.
+  Mat3 block(int b) const;
+
+  /// (A x) restricted to row k, bit for bit A.multiply_row(rows[k], x).
+  Vec3 multiply_row(int k, const Eigen::VectorXd& x) const;
+  /// Row k times x without the blocks of index `skip_a` and `skip_b` (−1 skips none).
+  Vec3 multiply_row_except(int k, const Eigen::VectorXd& x, int skip_a, int skip_b) const;
+  /// Block b times y, bit for bit Eigen's product of the block with y.
+  Vec3 multiply_block(int b, const Vec3& y) const;
+
+  /// Whether the products run four lanes wide (AVX). On by default where the processor has
+  /// AVX; tests turn it off to check the portable path (on is refused without AVX).
+  bool vectorized() const { return vectorized_; }
+  void set_vectorized(bool on);
 
  private:
   std::vector<int> row_start_{0};
   std::vector<int> col_;
   std::vector<int> diag_;
+  // Block b's columns at 9b, 9b + 3, 9b + 6; one spare value at the end, because a column is
+  // read four wide.
   std::vector<double> val_;
+  bool vectorized_ = false;
 };
 
 template <std::size_t K>

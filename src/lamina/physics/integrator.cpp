@@ -259,13 +259,21 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
   }
   report.setup_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
-  report.pcg = pcg_solve(A_, rhs, vel, pinned, opt.pcg_tolerance, opt.pcg_max_iterations, *P);
+  // PCG multiplies by A once an iteration: from a copy of its rows laid out for that.
+  const bool same_pattern = A_rows_.block_rows() == N;
+  if (!same_pattern) {
+    all_rows_.resize(static_cast<std::size_t>(N));
+    for (int i = 0; i < N; ++i) all_rows_[static_cast<std::size_t>(i)] = i;
+  }
+  A_rows_.gather_rows(A_, all_rows_, same_pattern);
+  report.pcg = pcg_solve(A_rows_, rhs, vel, pinned, opt.pcg_tolerance, opt.pcg_max_iterations, *P);
   if (!fresh && (report.pcg.breakdown || !report.pcg.converged)) {
     // A stale hierarchy that did not do: rebuild it and solve again from the same start.
     vel = vel_start;
     full_setup();
     fresh = true;
-    report.pcg = pcg_solve(A_, rhs, vel, pinned, opt.pcg_tolerance, opt.pcg_max_iterations, *P);
+    report.pcg =
+        pcg_solve(A_rows_, rhs, vel, pinned, opt.pcg_tolerance, opt.pcg_max_iterations, *P);
   }
   if (opt.preconditioner == PreconditionerKind::Amg) {
     if (fresh) amg_fresh_iterations_ = report.pcg.iterations;

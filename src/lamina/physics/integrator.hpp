@@ -118,6 +118,8 @@ class Integrator {
 
  private:
   BlockMatrix A_;
+  SweepMatrix A_rows_;  ///< A_'s rows in order, for PCG's products (same bits, faster)
+  std::vector<int> all_rows_;
   BlockMatrix bend_;  ///< k_b·(Q⊗I), constant
   std::vector<std::array<int, 9>> elem_blocks_;
   std::vector<std::array<int, 4>> spring_blocks_;  ///< aa, ab, ba, bb

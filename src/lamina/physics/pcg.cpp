@@ -32,9 +32,23 @@ void BlockJacobi::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
   });
 }
 
-PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                    const std::vector<char>& fixed, double tolerance, int max_iterations,
-                    const Preconditioner& P) {
+namespace {
+
+// y = A x for either storage of A.
+void product(const BlockMatrix& A, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  A.multiply(x, y);
+}
+
+void product(const SweepMatrix& rows, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  parallel_for(rows.block_rows(), [&](std::ptrdiff_t i) {
+    y.segment<3>(3 * i) = rows.multiply_row(static_cast<int>(i), x);
+  });
+}
+
+template <class Matrix>
+PcgResult solve(const Matrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                const std::vector<char>& fixed, double tolerance, int max_iterations,
+                const Preconditioner& P) {
   const int n = A.block_rows();
   PcgResult res;
   auto is_free = [&](std::ptrdiff_t i) { return fixed[static_cast<std::size_t>(i)] == 0; };
@@ -45,7 +59,7 @@ PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::Vecto
   };
 
   Eigen::VectorXd r(3 * n), z(3 * n), p(3 * n), q(3 * n);
-  A.multiply(x, q);
+  product(A, x, q);
   parallel_for(n, [&](std::ptrdiff_t i) {
     if (is_free(i)) {
       r.segment<3>(3 * i) = b.segment<3>(3 * i) - q.segment<3>(3 * i);
@@ -62,7 +76,7 @@ PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::Vecto
   p = z;
   double rz = dot(r, z);
   while (rnorm > target && res.iterations < max_iterations) {
-    A.multiply(p, q);
+    product(A, p, q);
     const double pq = dot(p, q);
     if (!(pq > 0.0) || !std::isfinite(pq)) {
       res.breakdown = true;
@@ -87,6 +101,20 @@ PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::Vecto
   res.relative_residual = rnorm / (bnorm > 0.0 ? bnorm : 1.0);
   res.converged = !res.breakdown && rnorm <= target && std::isfinite(rnorm);
   return res;
+}
+
+}  // namespace
+
+PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                    const std::vector<char>& fixed, double tolerance, int max_iterations,
+                    const Preconditioner& P) {
+  return solve(A, b, x, fixed, tolerance, max_iterations, P);
+}
+
+PcgResult pcg_solve(const SweepMatrix& rows, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                    const std::vector<char>& fixed, double tolerance, int max_iterations,
+                    const Preconditioner& P) {
+  return solve(rows, b, x, fixed, tolerance, max_iterations, P);
 }
 
 PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,

@@ -48,6 +48,13 @@ PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::Vecto
                     const std::vector<char>& fixed, double tolerance, int max_iterations,
                     const Preconditioner& P);
 
+/// As above, with A given as its rows in their own order (`rows` gathered from A with rows
+/// 0, 1, …, |N| − 1): the same products, so the same bits, in a layout that multiplies
+/// faster. Worth the copy when the solve takes more than a few iterations.
+PcgResult pcg_solve(const SweepMatrix& rows, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                    const std::vector<char>& fixed, double tolerance, int max_iterations,
+                    const Preconditioner& P);
+
 /// As above with a 3×3 block-Jacobi preconditioner built here.
 PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
                     const std::vector<char>& fixed, double tolerance, int max_iterations);

@@ -16,7 +16,11 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
                    {"dynamics", s.dynamics_ms},
                    {"fracture", s.fracture_ms},
                    {"output", s.output_ms}};
-  j["fracture_split_ms"] = {{"cut_loop", s.cut_loop_ms}, {"after_cuts", s.after_cuts_ms}};
+  j["fracture_split_ms"] = {{"cut_loop", s.cut_loop_ms},
+                            {"after_cuts", s.after_cuts_ms},
+                            {"tests", s.tests_ms},
+                            {"topology", s.topology_ms},
+                            {"relax", s.relax_ms}};
   // What the five steps leave of the stage: targets, body shares, layer order, springs.
   const double steps = s.assembly_ms + s.setup_ms + s.pcg_ms + s.limit_ms + s.contact_ms;
   j["dynamics_split_ms"] = {

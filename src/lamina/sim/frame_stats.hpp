@@ -29,6 +29,10 @@ struct FrameStats {
   /// The fracture stage in two: the cut loop (cuts, local updates, tests, relaxation) and
   /// what follows it once per frame that cut (solver rebuild, strain limiting, contact).
   double cut_loop_ms = 0.0, after_cuts_ms = 0.0;
+  /// The cut loop by step: the nodes' fracture tests (every node once, then the stale ones),
+  /// the topology changes (insertion, the sheet's local update, state transfer) and the
+  /// stress relaxations; what they leave of the loop is choosing the node and its crack.
+  double tests_ms = 0.0, topology_ms = 0.0, relax_ms = 0.0;
   /// The dynamics stage by step, summed over the frame's substeps: the system's assembly,
   /// the preconditioner's setup, PCG, strain limiting and contact (every body's push-out).
   double assembly_ms = 0.0, setup_ms = 0.0, pcg_ms = 0.0, limit_ms = 0.0, contact_ms = 0.0;

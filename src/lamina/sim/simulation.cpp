@@ -475,17 +475,22 @@ void Simulation::fracture(FrameStats& stats) {
   // (`stale`); the others would give the same test bit for bit.
   std::vector<std::vector<NodeFracture>> tests(static_cast<std::size_t>(num_layers));
   std::vector<std::vector<char>> stale(static_cast<std::size_t>(num_layers));
+  auto t_step = Clock::now();
   for (int l = 0; l < num_layers; ++l) {
     tests[static_cast<std::size_t>(l)] = fracture_tests(l, *fans_);
     stale[static_cast<std::size_t>(l)].assign(tests[static_cast<std::size_t>(l)].size(), 0);
   }
+  stats.tests_ms += ms_since(t_step);
   while (stats.new_cuts < fo.max_cuts_per_frame) {
     // The strongest node over threshold, over all layers.
     int best_layer = -1, best_node = -1;
     NodeFracture best;
+    t_step = Clock::now();
+    for (int l = 0; l < num_layers; ++l)
+      retest_nodes(l, stale[static_cast<std::size_t>(l)], tests[static_cast<std::size_t>(l)]);
+    stats.tests_ms += ms_since(t_step);
     for (int l = 0; l < num_layers; ++l) {
       const auto lu = static_cast<std::size_t>(l);
-      retest_nodes(l, stale[lu], tests[lu]);
       for (int n = 0; n < layers_[lu].num_nodes(); ++n) {
         const NodeFracture& nf = tests[lu][static_cast<std::size_t>(n)];
         if (!(nf.ratio > 1.0) || !(nf.ratio > best.ratio)) continue;
@@ -526,9 +531,11 @@ void Simulation::fracture(FrameStats& stats) {
     const std::size_t layer_index = static_cast<std::size_t>(best_layer);
     const int nodes_before = layers_[layer_index].num_nodes();
     const std::int64_t vertex_id = mesh_.vertex_id[static_cast<std::size_t>(vertex)];
+    t_step = Clock::now();
     const std::vector<std::int64_t> ids = change_topology(ops);
     changed = true;
     carry_tests_over(tests, stale);
+    stats.topology_ms += ms_since(t_step);
     if (layers_[layer_index].num_nodes() == nodes_before) {
       refused.insert({best_layer, vertex_id});
       continue;
@@ -539,6 +546,7 @@ void Simulation::fracture(FrameStats& stats) {
     // Relaxation (paper Eq. 3): the nodes of the new crack in its layer, and with
     // relaxation_radius those within that material distance of it, find equilibrium.
     if (!fo.relaxation) continue;
+    t_step = Clock::now();
     std::vector<Vec2> crack_points;
     std::vector<char> on_crack(static_cast<std::size_t>(mesh_.num_vertices()), 0);
     for (std::int64_t id : ids) {
@@ -572,6 +580,7 @@ void Simulation::fracture(FrameStats& stats) {
         continue;
       for (int n : en) stale[layer_index][static_cast<std::size_t>(n - off)] = 1;
     }
+    stats.relax_ms += ms_since(t_step);
   }
   stats.cut_loop_ms = ms_since(t_loop);
   if (!changed) return;
@@ -965,6 +974,9 @@ FrameStats Simulation::advance_frame() {
   m.fracture_ms = stats.fracture_ms;
   m.cut_loop_ms = stats.cut_loop_ms;
   m.after_cuts_ms = stats.after_cuts_ms;
+  m.tests_ms = stats.tests_ms;
+  m.topology_ms = stats.topology_ms;
+  m.relax_ms = stats.relax_ms;
   m.pcg_iterations = stats.pcg_iterations;
   m.pcg_unconverged = stats.pcg_unconverged;
   m.handle_forces = stats.handle_forces;
