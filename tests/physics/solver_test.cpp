@@ -117,6 +117,32 @@ TEST(Solver, BlockMatrixRowProductsKeepTheirBitsInAnyRowOrder) {
   }
 }
 
+// PCG over the rows stored for fast products walks the same path as over the matrix: the
+// same iterations and the same answer, bit for bit.
+TEST(Solver, PcgOverSweepRowsGivesTheSameBits) {
+  Eigen::MatrixXd dense;
+  const int n = 200;
+  const BlockMatrix A = ring_matrix(n, dense);
+  std::vector<int> all(n);
+  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
+  SweepMatrix rows;
+  rows.gather_rows(A, all, false);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(3 * n, 1, -1);
+  std::vector<char> fixed(n, 0);
+  fixed[7] = 1;
+  BlockJacobi P;
+  P.setup(A, fixed);
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(3 * n), x1 = x0;
+  x0.segment<3>(21) = x1.segment<3>(21) = Vec3(0.5, -1, 2);
+  const PcgResult r0 = pcg_solve(A, b, x0, fixed, 1e-10, 5000, P);
+  const PcgResult r1 = pcg_solve(rows, b, x1, fixed, 1e-10, 5000, P);
+  EXPECT_TRUE(r0.converged);
+  EXPECT_GT(r0.iterations, 20);
+  EXPECT_EQ(r1.iterations, r0.iterations);
+  EXPECT_EQ(r1.relative_residual, r0.relative_residual);
+  for (int i = 0; i < 3 * n; ++i) ASSERT_EQ(x1[i], x0[i]) << "unknown " << i;
+}
+
 TEST(Solver, PcgSolvesWithFixedNodes) {
   Eigen::MatrixXd dense;
   const int n = 200;
