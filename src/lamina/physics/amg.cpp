@@ -495,11 +495,23 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
 
 const BlockMatrix& Amg::matrix(int l) const { return levels_[at(l)].A; }
 
+// The smoother's copy holds the same rows in sweep order and multiplies them faster; a level
+// without one (Jacobi smoothing) multiplies its own rows.
+Index Amg::sweep_row(int l, Index k) const {
+  const Level& f = levels_[at(l)];
+  return f.S.block_rows() == f.n ? f.order[at(k)] : k;
+}
+
+Vec3 Amg::sweep_product(int l, Index k, const Eigen::VectorXd& x) const {
+  const Level& f = levels_[at(l)];
+  return f.S.block_rows() == f.n ? f.S.multiply_row(static_cast<int>(k), x)
+                                 : matrix(l).multiply_row(static_cast<int>(k), x);
+}
+
 double Amg::spectral_radius(int l) const {
   // Power iteration on D⁻¹A (free rows) from a fixed, deterministic start; a dozen steps
   // get within a few per cent, which is all the damping weight needs.
   const Level& f = levels_[at(l)];
-  const BlockMatrix& A = matrix(l);
   const Index n = f.n;
   Eigen::VectorXd v(3 * n), w(3 * n);
   for_rows(n, [&](Index i) {
@@ -512,13 +524,10 @@ double Amg::spectral_radius(int l) const {
   };
   double rho = 0.0;
   double vn = norm(v);
-  const bool by_sweep_rows = f.S.block_rows() == f.n;  // the same products, faster
   for (int it = 0; it < 12 && vn > 0.0; ++it) {
     for_rows(n, [&](Index k) {
-      const Index i = by_sweep_rows ? f.order[at(k)] : k;
-      const Vec3 Av = by_sweep_rows ? f.S.multiply_row(static_cast<int>(k), v)
-                                    : A.multiply_row(static_cast<int>(i), v);
-      w.segment<3>(3 * i) = f.dinv[at(i)] * Av / vn;
+      const Index i = sweep_row(l, k);
+      w.segment<3>(3 * i) = f.dinv[at(i)] * sweep_product(l, k, v) / vn;
     });
     const double wn = norm(w);
     rho = wn;
@@ -931,23 +940,18 @@ void Amg::cycle(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
   }
   const Level& f = levels_[at(l)];
   const Level& c = levels_[at(l) + 1];
-  const BlockMatrix& A = matrix(l);
 
   // Pre-smooth from zero.
   x.setZero();
   smooth(l, b, x, true);
 
-  // Restrict the residual: r_c = Pᵀ r. The smoother's copy of the rows gives the same
-  // products faster, where there is one.
-  const bool by_sweep_rows = f.S.block_rows() == f.n;
+  // Restrict the residual: r_c = Pᵀ r.
   for_rows(f.n, [&](Index k) {
-    const Index i = by_sweep_rows ? f.order[at(k)] : k;
+    const Index i = sweep_row(l, k);
     if (f.fixed[at(i)]) {
       f.r.segment<3>(3 * i).setZero();
     } else {
-      f.r.segment<3>(3 * i) =
-          b.segment<3>(3 * i) - (by_sweep_rows ? f.S.multiply_row(static_cast<int>(k), x)
-                                               : A.multiply_row(static_cast<int>(i), x));
+      f.r.segment<3>(3 * i) = b.segment<3>(3 * i) - sweep_product(l, k, x);
     }
   });
   if (options_.rotations) {

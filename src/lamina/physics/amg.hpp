@@ -154,6 +154,10 @@ class Amg final : public Preconditioner {
   void restrict_residual(int l) const;
   template <int NB>
   void prolong_correction(int l, Eigen::VectorXd& x) const;
+  /// Level l's rows in the smoother's order where the level keeps that copy (S), else in
+  /// their own: the block row of the k-th, and the k-th times x.
+  Eigen::Index sweep_row(int l, Eigen::Index k) const;
+  Vec3 sweep_product(int l, Eigen::Index k, const Eigen::VectorXd& x) const;
   double spectral_radius(int l) const;
   const BlockMatrix& matrix(int l) const;
   void fill_fine(const BlockMatrix& A, const std::vector<char>& fixed);
