@@ -109,7 +109,7 @@ void expect_same_model(const SheetModel& a, const SheetModel& b) {
     ASSERT_EQ(p.nodes, q.nodes) << "element " << e;
     ASSERT_EQ(p.face, q.face);
     ASSERT_EQ(p.layer, q.layer);
-    ASSERT_TRUE(same_matrix(p.rest.Dm_inv, q.rest.Dm_inv) && same_matrix(p.rest.K, q.rest.K) &&
+    ASSERT_TRUE(same_matrix(p.rest.Dm_inv, q.rest.Dm_inv) &&
                 same_bits(&p.rest.area, &q.rest.area, 1))
         << "rest state of element " << e;
   }

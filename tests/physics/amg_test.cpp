@@ -74,7 +74,9 @@ BlockMatrix system_matrix(const SheetProblem& p, double c) {
     const auto& x = p.state.x;
     const MembraneKinematics kin =
         membrane_kinematics(x.row(e.nodes[0]), x.row(e.nodes[1]), x.row(e.nodes[2]), e.rest);
-    const Eigen::Matrix<double, 9, 9> K = membrane_stiffness(kin.R, e.rest);
+    const Eigen::Matrix<double, 9, 9> K = membrane_stiffness(
+        kin.R, membrane_rest_stiffness(
+                   e.rest, p.model.materials[static_cast<std::size_t>(e.layer)].elastic));
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
         A.block(A.find(e.nodes[i], e.nodes[j])) += c * K.block<3, 3>(3 * i, 3 * j);

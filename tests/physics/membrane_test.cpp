@@ -49,7 +49,7 @@ const Tri kSliver{{Vec2(0, 0), Vec2(0.01, 0), Vec2(0.005, 0.0002)}};
 TEST(Membrane, ForceIsMinusEnergyGradient) {
   const int before = test::fd_checks_run();
   for (const Tri& t : {kNormal, kSliver}) {
-    const MembraneRest r = membrane_rest(t.X[0], t.X[1], t.X[2], kPaper);
+    const MembraneRest r = membrane_rest(t.X[0], t.X[1], t.X[2]);
     for (double stretch : {0.01, 0.2}) {
       const Eigen::VectorXd q = deformed(t, stretch, 0.001);
       const Eigen::VectorXd f = force_of(q, r);
@@ -66,11 +66,11 @@ TEST(Membrane, WarpedStiffnessIsExactAtRotatedRest) {
   // With zero strain, ∂R/∂x terms multiply zero stress, so K̂ is the exact Jacobian of −f.
   const int before = test::fd_checks_run();
   for (const Tri& t : {kNormal, kSliver}) {
-    const MembraneRest r = membrane_rest(t.X[0], t.X[1], t.X[2], kPaper);
+    const MembraneRest r = membrane_rest(t.X[0], t.X[1], t.X[2]);
     const Eigen::VectorXd q = deformed(t, 0.0, 0.0);
     MembraneKinematics k;
     membrane_force(q.segment<3>(0), q.segment<3>(3), q.segment<3>(6), r, kPaper, &k);
-    const Eigen::MatrixXd K = membrane_stiffness(k.R, r);
+    const Eigen::MatrixXd K = membrane_stiffness(k.R, membrane_rest_stiffness(r, kPaper));
     const double err = test::fd_jacobian_error(
         [&](const Eigen::VectorXd& y) { return Eigen::VectorXd(-force_of(y, r)); }, q, K, 1e-9);
     EXPECT_LT(err, 1e-4);
@@ -81,11 +81,11 @@ TEST(Membrane, WarpedStiffnessIsExactAtRotatedRest) {
 TEST(Membrane, WarpedStiffnessApproximatesJacobianUnderSmallStrain) {
   // Away from rest the dropped ∂R/∂x term is of the order of the strain: at 1 % strain the
   // warped stiffness must agree with the true Jacobian to a few percent.
-  const MembraneRest r = membrane_rest(kNormal.X[0], kNormal.X[1], kNormal.X[2], kPaper);
+  const MembraneRest r = membrane_rest(kNormal.X[0], kNormal.X[1], kNormal.X[2]);
   const Eigen::VectorXd q = deformed(kNormal, 0.01, 0.0);
   MembraneKinematics k;
   membrane_force(q.segment<3>(0), q.segment<3>(3), q.segment<3>(6), r, kPaper, &k);
-  const Eigen::MatrixXd K = membrane_stiffness(k.R, r);
+  const Eigen::MatrixXd K = membrane_stiffness(k.R, membrane_rest_stiffness(r, kPaper));
   const double err = test::fd_jacobian_error(
       [&](const Eigen::VectorXd& y) { return Eigen::VectorXd(-force_of(y, r)); }, q, K, 1e-9);
   EXPECT_LT(err, 0.05);
@@ -97,12 +97,13 @@ TEST(Membrane, StressStiffnessIsWhatTheWarpedOneMissesAcrossTheSheet) {
   // stiffness across the sheet, the stress stiffness has the string's. Against the true
   // Jacobian (finite differences) along the normal, K̂ alone is wholly wrong and K̂ + K_σ right.
   const Tri t{{Vec2(0, 0), Vec2(0.01, 0), Vec2(0, 0.01)}};
-  const MembraneRest r = membrane_rest(t.X[0], t.X[1], t.X[2], kPaper);
+  const MembraneRest r = membrane_rest(t.X[0], t.X[1], t.X[2]);
   Eigen::Matrix<double, 9, 1> q;
   q << 0, 0, 0, 0.0101, 0, 0, 0, 0.01, 0;
   MembraneKinematics k;
   membrane_force(q.segment<3>(0), q.segment<3>(3), q.segment<3>(6), r, kPaper, &k);
-  const Eigen::Matrix<double, 9, 9> Kh = membrane_stiffness(k.R, r);
+  const Eigen::Matrix<double, 9, 9> Kh =
+      membrane_stiffness(k.R, membrane_rest_stiffness(r, kPaper));
   const Eigen::Matrix<double, 9, 9> Kg = membrane_stress_stiffness(k, r, kPaper);
   Eigen::Matrix<double, 9, 1> dz = Eigen::Matrix<double, 9, 1>::Zero();
   dz(5) = 1e-7;  // corner 1 along z
@@ -129,11 +130,12 @@ TEST(Membrane, StressStiffnessIsWhatTheWarpedOneMissesAcrossTheSheet) {
 
 TEST(Membrane, WarpedStiffnessIsSymmetricPositiveSemidefinite) {
   for (const Tri& t : {kNormal, kSliver}) {
-    const MembraneRest r = membrane_rest(t.X[0], t.X[1], t.X[2], kPaper);
+    const MembraneRest r = membrane_rest(t.X[0], t.X[1], t.X[2]);
     const Eigen::VectorXd q = deformed(t, 0.3, 0.002);
     const MembraneKinematics k =
         membrane_kinematics(q.segment<3>(0), q.segment<3>(3), q.segment<3>(6), r);
-    const Eigen::Matrix<double, 9, 9> K = membrane_stiffness(k.R, r);
+    const Eigen::Matrix<double, 9, 9> K =
+        membrane_stiffness(k.R, membrane_rest_stiffness(r, kPaper));
     EXPECT_LT((K - K.transpose()).cwiseAbs().maxCoeff(), 1e-9 * K.cwiseAbs().maxCoeff());
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> es(K);
     EXPECT_GT(es.eigenvalues().minCoeff(), -1e-9 * es.eigenvalues().maxCoeff());
@@ -146,7 +148,7 @@ TEST(Membrane, WarpedStiffnessIsSymmetricPositiveSemidefinite) {
 }
 
 TEST(Membrane, RigidMotionHasNoForceAndUniaxialStressIsKnown) {
-  const MembraneRest r = membrane_rest(kNormal.X[0], kNormal.X[1], kNormal.X[2], kPaper);
+  const MembraneRest r = membrane_rest(kNormal.X[0], kNormal.X[1], kNormal.X[2]);
   const Eigen::VectorXd q = deformed(kNormal, 0.0, 0.0);
   EXPECT_LT(force_of(q, r).norm(), 1e-9);
   // Stretch 2 % along u with the v direction free of stress: ε_vv = −ν ε_uu ⇒ σ_uu = E ε.
@@ -162,7 +164,7 @@ TEST(Membrane, RigidMotionHasNoForceAndUniaxialStressIsKnown) {
 }
 
 TEST(Membrane, SliverAndCollapsedTrianglesStayFinite) {
-  const MembraneRest r = membrane_rest(kSliver.X[0], kSliver.X[1], kSliver.X[2], kPaper);
+  const MembraneRest r = membrane_rest(kSliver.X[0], kSliver.X[1], kSliver.X[2]);
   // All three corners collapsed onto one point, and onto a line.
   for (const auto& q : {pack(Vec3(1, 1, 1), Vec3(1, 1, 1), Vec3(1, 1, 1)),
                         pack(Vec3(0, 0, 0), Vec3(0.01, 0, 0), Vec3(0.02, 0, 0))}) {

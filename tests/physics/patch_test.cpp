@@ -24,7 +24,7 @@ TEST(Membrane, PatchTestAffineDeformation) {
   Vec3 first_stress;
   for (int i = 0; i < 6; ++i) {
     const int j = 1 + i, k = 1 + (i + 1) % 6;
-    const MembraneRest r = membrane_rest(X[0], X[j], X[k], m);
+    const MembraneRest r = membrane_rest(X[0], X[j], X[k]);
     MembraneKinematics kin;
     const auto f = membrane_force(map(X[0]), map(X[j]), map(X[k]), r, m, &kin);
     f0 += f.segment<3>(0);

@@ -1,9 +1,10 @@
 #include "lamina/fracture/stress_relaxation.hpp"
 
-#include <Eigen/IterativeLinearSolvers>
-#include <Eigen/Sparse>
 #include <algorithm>
+#include <array>
+#include <utility>
 
+#include "lamina/fracture/relax_system.hpp"
 #include "lamina/physics/membrane.hpp"
 
 namespace lamina {
@@ -28,49 +29,70 @@ RelaxReport relax_stress(const SheetModel& model, const std::vector<char>& free,
         local[static_cast<std::size_t>(en[1])] >= 0 || local[static_cast<std::size_t>(en[2])] >= 0)
       elements.push_back(e);
   }
+  std::vector<RestStiffness> stiffness(elements.size());
+  for (std::size_t k = 0; k < elements.size(); ++k) {
+    const MembraneElement& el = model.elements[elements[k]];
+    stiffness[k] = membrane_rest_stiffness(
+        el.rest, model.materials[static_cast<std::size_t>(el.layer)].elastic);
+  }
   const Eigen::Index dim = 3 * static_cast<Eigen::Index>(nodes.size());
   const double inertia = 1.0 / (options.dt * options.dt);
+  // The pattern, once: a block for every two free corners of an element; per element, the
+  // block of each (corner, corner) pair (−1 where one is held).
+  std::vector<std::pair<int, int>> pairs;
+  for (std::size_t e : elements)
+    for (int a : model.elements[e].nodes)
+      for (int b : model.elements[e].nodes)
+        if (local[static_cast<std::size_t>(a)] >= 0 && local[static_cast<std::size_t>(b)] >= 0)
+          pairs.emplace_back(local[static_cast<std::size_t>(a)],
+                             local[static_cast<std::size_t>(b)]);
+  RelaxSystem A(static_cast<int>(nodes.size()), std::move(pairs));
+  std::vector<std::array<int, 9>> slots(elements.size());
+  for (std::size_t k = 0; k < elements.size(); ++k)
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        const auto& en = model.elements[elements[k]].nodes;
+        const int la = local[static_cast<std::size_t>(en[static_cast<std::size_t>(a)])];
+        const int lb = local[static_cast<std::size_t>(en[static_cast<std::size_t>(b)])];
+        slots[k][static_cast<std::size_t>(3 * a + b)] = la >= 0 && lb >= 0 ? A.find(la, lb) : -1;
+      }
+  std::vector<int> diagonal(nodes.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    diagonal[i] = A.find(static_cast<int>(i), static_cast<int>(i));
 
   for (int step = 0; step < options.max_steps; ++step) {
-    // Assemble K̂ + M/Δt² over the free nodes and the elastic forces on them.
-    std::vector<Eigen::Triplet<double>> triplets;
-    triplets.reserve(elements.size() * 81 + static_cast<std::size_t>(dim));
+    // Assemble K̂ + M/Δt² over the free nodes and the elastic forces on them: every entry sums
+    // the elements in order, then the mass.
+    A.set_zero();
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(dim);
-    for (std::size_t e : elements) {
-      const MembraneElement& el = model.elements[e];
+    for (std::size_t k = 0; k < elements.size(); ++k) {
+      const MembraneElement& el = model.elements[elements[k]];
       const PlaneStress& mat = model.materials[static_cast<std::size_t>(el.layer)].elastic;
       MembraneKinematics kin;
       const Eigen::Matrix<double, 9, 1> f = membrane_force(x.row(el.nodes[0]), x.row(el.nodes[1]),
                                                            x.row(el.nodes[2]), el.rest, mat, &kin);
-      const Eigen::Matrix<double, 9, 9> K = membrane_stiffness(kin.R, el.rest);
+      const Eigen::Matrix<double, 9, 9> K = membrane_stiffness(kin.R, stiffness[k]);
       for (int a = 0; a < 3; ++a) {
         const int la = local[static_cast<std::size_t>(el.nodes[static_cast<std::size_t>(a)])];
         if (la < 0) continue;
         rhs.segment<3>(3 * la) += f.segment<3>(3 * a);
         for (int b = 0; b < 3; ++b) {
-          const int lb = local[static_cast<std::size_t>(el.nodes[static_cast<std::size_t>(b)])];
-          if (lb < 0) continue;
+          const int block = slots[k][static_cast<std::size_t>(3 * a + b)];
+          if (block < 0) continue;
           for (int i = 0; i < 3; ++i)
-            for (int j = 0; j < 3; ++j)
-              triplets.emplace_back(3 * la + i, 3 * lb + j, K(3 * a + i, 3 * b + j));
+            for (int j = 0; j < 3; ++j) A.add(block, i, j, K(3 * a + i, 3 * b + j));
         }
       }
     }
     for (std::size_t i = 0; i < nodes.size(); ++i) {
       const double m = model.mass[static_cast<std::size_t>(nodes[i])] * inertia;
-      for (int j = 0; j < 3; ++j)
-        triplets.emplace_back(3 * static_cast<int>(i) + j, 3 * static_cast<int>(i) + j, m);
+      for (int j = 0; j < 3; ++j) A.add(diagonal[i], j, j, m);
     }
-    Eigen::SparseMatrix<double> A(dim, dim);
-    A.setFromTriplets(triplets.begin(), triplets.end());
 
     // K̂ Δx = f: the step that would cancel the forces if R stayed as it is.
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
-    cg.setTolerance(options.pcg_tolerance);
-    cg.setMaxIterations(static_cast<Eigen::Index>(std::max<Eigen::Index>(200, dim)));
-    cg.compute(A);
-    const Eigen::VectorXd dx = cg.solve(rhs);
-    report.pcg_iterations += static_cast<int>(cg.iterations());
+    Eigen::VectorXd dx;
+    const int max_iterations = static_cast<int>(std::max<Eigen::Index>(200, dim));
+    report.pcg_iterations += relax_cg(A, rhs, options.pcg_tolerance, max_iterations, dx);
     ++report.steps;
     double moved = 0.0;
     for (std::size_t i = 0; i < nodes.size(); ++i) {

@@ -61,6 +61,19 @@ Integrator::Integrator(const SheetModel& model, const AmgOptions& amg) : amg_(am
   for (std::size_t e = 0; e < model.elements.size(); ++e) elem_nodes[e] = model.elements[e].nodes;
   elem_blocks_ = A_.find_blocks(elem_nodes);
   elem_colors_ = color_elements(elem_nodes, N);
+  // The rest stiffness in the order the assembly visits the elements, colour by colour.
+  std::vector<int> visit;
+  visit.reserve(model.elements.size());
+  for (const auto& color : elem_colors_) {
+    color_start_.push_back(static_cast<int>(visit.size()));
+    visit.insert(visit.end(), color.begin(), color.end());
+  }
+  rest_stiffness_.resize(visit.size());
+  parallel_for(static_cast<std::ptrdiff_t>(visit.size()), [&](std::ptrdiff_t k) {
+    const MembraneElement& el = model.elements[static_cast<std::size_t>(visit[k])];
+    rest_stiffness_[static_cast<std::size_t>(k)] = membrane_rest_stiffness(
+        el.rest, model.materials[static_cast<std::size_t>(el.layer)].elastic);
+  });
 
   spring_blocks_.resize(model.springs.size());
   std::vector<std::array<int, 2>> spring_nodes(model.springs.size());
@@ -151,7 +164,9 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
   });
 
   // Membranes, one colour at a time so no two elements touch the same node concurrently.
-  for (const auto& color : elem_colors_) {
+  for (std::size_t ci = 0; ci < elem_colors_.size(); ++ci) {
+    const std::vector<int>& color = elem_colors_[ci];
+    const RestStiffness* K = rest_stiffness_.data() + color_start_[ci];
     parallel_for(static_cast<std::ptrdiff_t>(color.size()), [&](std::ptrdiff_t c) {
       const int e = color[static_cast<std::size_t>(c)];
       const MembraneElement& el = model.elements[static_cast<std::size_t>(e)];
@@ -160,7 +175,7 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
       const Eigen::Matrix<double, 9, 1> fe =
           membrane_force(s.x.row(el.nodes[0]), s.x.row(el.nodes[1]), s.x.row(el.nodes[2]), el.rest,
                          lm.elastic, &kin);
-      const Eigen::Matrix<double, 9, 9> Ke = membrane_stiffness(kin.R, el.rest);
+      const Eigen::Matrix<double, 9, 9> Ke = membrane_stiffness(kin.R, K[c]);
       const double scale = dt * lm.beta + dt * dt;
       const auto& blocks = elem_blocks_[static_cast<std::size_t>(e)];
       for (int i = 0; i < 3; ++i) {

@@ -122,6 +122,11 @@ class Integrator {
   std::vector<int> all_rows_;
   BlockMatrix bend_;  ///< k_b·(Q⊗I), constant
   std::vector<std::array<int, 9>> elem_blocks_;
+  // Each element's rest stiffness, from the model at construction, stored colour after colour
+  // in elem_colors_' order (colour c from color_start_[c]): the assembly reads it front to
+  // back.
+  std::vector<RestStiffness> rest_stiffness_;
+  std::vector<int> color_start_;
   std::vector<std::array<int, 4>> spring_blocks_;  ///< aa, ab, ba, bb
   std::vector<std::vector<int>> elem_colors_;
   std::vector<std::vector<int>> spring_colors_;

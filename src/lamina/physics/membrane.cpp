@@ -34,16 +34,19 @@ Mat3 PlaneStress::C() const {
   return s * c;
 }
 
-MembraneRest membrane_rest(const Vec2& X0, const Vec2& X1, const Vec2& X2, const PlaneStress& m) {
+MembraneRest membrane_rest(const Vec2& X0, const Vec2& X1, const Vec2& X2) {
   MembraneRest r;
   Mat2 Dm;
   Dm.col(0) = X1 - X0;
   Dm.col(1) = X2 - X0;
   r.area = 0.5 * Dm.determinant();
   r.Dm_inv = Dm.inverse();
-  const Eigen::Matrix<double, 3, 6> B = strain_matrix(r.Dm_inv);
-  r.K = (m.thickness * r.area) * B.transpose() * m.C() * B;
   return r;
+}
+
+RestStiffness membrane_rest_stiffness(const MembraneRest& rest, const PlaneStress& m) {
+  const Eigen::Matrix<double, 3, 6> B = strain_matrix(rest.Dm_inv);
+  return (m.thickness * rest.area) * B.transpose() * m.C() * B;
 }
 
 MembraneKinematics membrane_kinematics(const Vec3& x0, const Vec3& x1, const Vec3& x2,
@@ -152,11 +155,11 @@ Eigen::Matrix<double, 9, 9> membrane_stress_stiffness(const MembraneKinematics& 
   return Kg;
 }
 
-Eigen::Matrix<double, 9, 9> membrane_stiffness(const Mat32& R, const MembraneRest& rest) {
+Eigen::Matrix<double, 9, 9> membrane_stiffness(const Mat32& R, const RestStiffness& K) {
   Eigen::Matrix<double, 9, 9> Kh;
   for (int i = 0; i < 3; ++i)
     for (int j = i; j < 3; ++j) {
-      const Mat3 b = R * rest.K.block<2, 2>(2 * i, 2 * j) * R.transpose();
+      const Mat3 b = R * K.block<2, 2>(2 * i, 2 * j) * R.transpose();
       Kh.block<3, 3>(3 * i, 3 * j) = b;
       if (j != i) Kh.block<3, 3>(3 * j, 3 * i) = b.transpose();
     }

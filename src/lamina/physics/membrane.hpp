@@ -14,8 +14,13 @@ namespace lamina {
 struct MembraneRest {
   Mat2 Dm_inv = Mat2::Identity();  ///< inverse of [X1−X0, X2−X0]
   double area = 0.0;               ///< rest area, m²
-  Eigen::Matrix<double, 6, 6> K;   ///< 2D element stiffness d·A·BᵀCB (material frame)
 };
+
+/// 2D element stiffness d·A·BᵀCB of a triangle in the material frame (node-major: u0, v0,
+/// u1, …). It is derived from the rest data and the material, and kept by whoever needs it
+/// every substep (the integrator) rather than in every element: it is five times the size of
+/// the rest of an element, and a cut copies the sheet's elements.
+using RestStiffness = Eigen::Matrix<double, 6, 6>;
 
 /// Plane-stress constants of a material.
 struct PlaneStress {
@@ -27,7 +32,10 @@ struct PlaneStress {
 };
 
 /// Rest data of the triangle with material corners X0, X1, X2 (counter-clockwise).
-MembraneRest membrane_rest(const Vec2& X0, const Vec2& X1, const Vec2& X2, const PlaneStress& m);
+MembraneRest membrane_rest(const Vec2& X0, const Vec2& X1, const Vec2& X2);
+
+/// K of the triangle with rest data `rest` made of material m.
+RestStiffness membrane_rest_stiffness(const MembraneRest& rest, const PlaneStress& m);
 
 /// Kinematics of a deformed triangle: F, its rotation R and stretch S (2×2 symmetric).
 struct MembraneKinematics {
@@ -52,8 +60,9 @@ Eigen::Matrix<double, 9, 1> membrane_force(const Vec3& x0, const Vec3& x1, const
                                            const MembraneRest& rest, const PlaneStress& m,
                                            MembraneKinematics* kin = nullptr);
 
-/// Warped stiffness K̂ = R K Rᵀ (9×9, symmetric positive semidefinite).
-Eigen::Matrix<double, 9, 9> membrane_stiffness(const Mat32& R, const MembraneRest& rest);
+/// Warped stiffness K̂ = R K Rᵀ (9×9, symmetric positive semidefinite) of a triangle whose
+/// rest stiffness is K.
+Eigen::Matrix<double, 9, 9> membrane_stiffness(const Mat32& R, const RestStiffness& K);
 
 /// Stress stiffness of the stretched triangle: block (a, b) is A·d·(g_aᵀ σ⁺ g_b)·I₃, with g
 /// the corners' shape-function gradients in the material frame and σ⁺ the tensile part of

@@ -149,7 +149,7 @@ SheetModel build_sheet_model(const Scene& scene, const MaterialMesh& mesh,
       for (int k = 0; k < 3; ++k)
         e.nodes[static_cast<std::size_t>(k)] = off + topo.corner_node(f, k);
       e.rest = membrane_rest(mesh.X.row(mesh.F(f, 0)), mesh.X.row(mesh.F(f, 1)),
-                             mesh.X.row(mesh.F(f, 2)), lm.elastic);
+                             mesh.X.row(mesh.F(f, 2)));
       const double m3 = lm.density * lm.elastic.thickness * e.rest.area / 3.0;
       for (int n : e.nodes) model.mass[static_cast<std::size_t>(n)] += m3;
       model.elements.push_back(e);
@@ -217,9 +217,8 @@ void update_sheet_model(const SheetModel& before, const Scene& scene, const Mate
       const int g = change.old_face[static_cast<std::size_t>(f)];
       if (g < 0) {
         model.elements.emplace_back();
-        model.elements.back().rest =
-            membrane_rest(mesh.X.row(mesh.F(f, 0)), mesh.X.row(mesh.F(f, 1)),
-                          mesh.X.row(mesh.F(f, 2)), lm.elastic);
+        model.elements.back().rest = membrane_rest(
+            mesh.X.row(mesh.F(f, 0)), mesh.X.row(mesh.F(f, 1)), mesh.X.row(mesh.F(f, 2)));
         ++f;
         continue;
       }
