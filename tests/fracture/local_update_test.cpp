@@ -118,7 +118,9 @@ void expect_same_model(const SheetModel& a, const SheetModel& b) {
   ASSERT_EQ(a.hinges.size(), b.hinges.size());
   for (std::size_t h = 0; h < a.hinges.size(); ++h) {
     ASSERT_EQ(a.hinges[h].nodes, b.hinges[h].nodes) << "hinge " << h;
-    ASSERT_TRUE(same_matrix(a.hinges[h].Q, b.hinges[h].Q)) << "hinge " << h;
+    ASSERT_TRUE(same_matrix(a.hinges[h].q.w, b.hinges[h].q.w) &&
+                same_matrix(a.hinges[h].q.k, b.hinges[h].q.k))
+        << "hinge " << h;
     ASSERT_EQ(a.hinges[h].stiffness, b.hinges[h].stiffness);
     const HingeSides &p = a.hinge_sides[h], &q = b.hinge_sides[h];
     ASSERT_TRUE(p.layer == q.layer && p.face0 == q.face0 && p.corner0 == q.corner0 &&

@@ -1,6 +1,10 @@
 // Quadratic bending: derivatives, invariances, and the plate-theory cylinder energy.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
+#include <random>
+
 #include "grid_fixture.hpp"
 #include "lamina/physics/bending.hpp"
 #include "lamina/physics/integrator.hpp"
@@ -13,7 +17,7 @@ namespace {
 Hinge sample_hinge() {
   Hinge h;
   h.nodes = {0, 1, 2, 3};
-  h.Q = hinge_matrix(Vec2(0, 0), Vec2(0.01, 0), Vec2(0.004, 0.008), Vec2(0.006, -0.007));
+  h.q = hinge_factors(Vec2(0, 0), Vec2(0.01, 0), Vec2(0.004, 0.008), Vec2(0.006, -0.007));
   h.stiffness = 2.5e-6;
   return h;
 }
@@ -103,6 +107,35 @@ TEST(Bending, CylinderStoresPlateEnergy) {
     const double expected = D / (2 * R * R) * L * W;
     EXPECT_NEAR(bending / expected, 1.0, 0.10) << "R = " << R;
   }
+}
+
+// Q kept as its factors reads the same bits as Q formed whole, 3/(A0 + A1)·K·Kᵀ.
+TEST(Bending, FactoredMatrixHasTheBitsOfTheWholeOne) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.01, 0.01);
+  int differ_from_transpose = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec2 X0(0, 0), X1(0.01 + u(rng), u(rng)), X2(0.004 + u(rng), 0.012 + u(rng)),
+        X3(0.006 + u(rng), -0.012 + u(rng));
+    const HingeFactors q = hinge_factors(X0, X1, X2, X3);
+    const auto area = [](const Vec2& a, const Vec2& b, const Vec2& c) {
+      const Vec2 e = b - a, f = c - a;
+      return 0.5 * std::abs(e.x() * f.y() - e.y() * f.x());
+    };
+    const double A = area(X0, X1, X2) + area(X0, X1, X3);
+    const Eigen::Matrix4d whole = (3.0 / std::max(A, 1e-300)) * q.k * q.k.transpose();
+    Hinge h;
+    h.q = q;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) {
+        const double a = h.Q(i, j), b = whole(i, j);
+        ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0)
+            << "trial " << trial << " (" << i << ", " << j << ")";
+        if (h.Q(i, j) != h.Q(j, i)) ++differ_from_transpose;
+      }
+  }
+  // Rounding makes Q(i, j) and Q(j, i) differ now and then: the factors keep which is which.
+  EXPECT_GT(differ_from_transpose, 0);
 }
 
 }  // namespace

@@ -22,14 +22,21 @@ double tri_area(const Vec2& a, const Vec2& b, const Vec2& c) {
 
 }  // namespace
 
-Eigen::Matrix4d hinge_matrix(const Vec2& X0, const Vec2& X1, const Vec2& X2, const Vec2& X3) {
+HingeFactors hinge_factors(const Vec2& X0, const Vec2& X1, const Vec2& X2, const Vec2& X3) {
   // Angles: c01 at x0 in (x0,x1,x2), c02 at x0 in (x0,x1,x3), c03 at x1 in (x0,x1,x2),
   // c04 at x1 in (x0,x1,x3).
   const double c01 = cot_at(X0, X1, X2), c02 = cot_at(X0, X1, X3);
   const double c03 = cot_at(X1, X0, X2), c04 = cot_at(X1, X0, X3);
-  const Eigen::Vector4d K(c03 + c04, c01 + c02, -c01 - c03, -c02 - c04);
+  HingeFactors q;
+  q.k = Eigen::Vector4d(c03 + c04, c01 + c02, -c01 - c03, -c02 - c04);
   const double area = tri_area(X0, X1, X2) + tri_area(X0, X1, X3);
-  return (3.0 / std::max(area, 1e-300)) * K * K.transpose();
+  q.w = (3.0 / std::max(area, 1e-300)) * q.k;
+  return q;
+}
+
+Eigen::Matrix4d hinge_matrix(const Vec2& X0, const Vec2& X1, const Vec2& X2, const Vec2& X3) {
+  const HingeFactors q = hinge_factors(X0, X1, X2, X3);
+  return q.w * q.k.transpose();
 }
 
 double plate_rigidity(double E, double nu, double d) {

@@ -10,15 +10,28 @@
 
 namespace lamina {
 
-/// A bending stencil: nodes {x0, x1, x2, x3} and its 4×4 matrix (k_b not included).
-struct Hinge {
-  std::array<int, 4> nodes{};
-  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();
-  double stiffness = 0.0;  ///< k_b of the layer, N·m
+/// Q = w·Kᵀ with w = 3/(A0+A1)·K: the two factors of a hinge's rank-one matrix.
+struct HingeFactors {
+  Eigen::Vector4d w = Eigen::Vector4d::Zero();
+  Eigen::Vector4d k = Eigen::Vector4d::Zero();
 };
 
-/// Q of the hinge with material positions X0..X3 (edge X0–X1, X2 in face 0, X3 in face 1).
-/// Cotangents of near-degenerate angles are clamped so slivers cannot blow the matrix up.
+/// A bending stencil: nodes {x0, x1, x2, x3} and its 4×4 matrix (k_b not included), kept as
+/// its two factors (half the size of Q, and a cut copies every hinge of the sheet). Q(i, j)
+/// is w_i·K_j, the one product that forming Q whole rounds it to.
+struct Hinge {
+  std::array<int, 4> nodes{};
+  HingeFactors q;
+  double stiffness = 0.0;  ///< k_b of the layer, N·m
+  double Q(int i, int j) const { return q.w[i] * q.k[j]; }
+};
+
+/// The factors of Q for the hinge with material positions X0..X3 (edge X0–X1, X2 in face 0,
+/// X3 in face 1). Cotangents of near-degenerate angles are clamped so slivers cannot blow the
+/// matrix up.
+HingeFactors hinge_factors(const Vec2& X0, const Vec2& X1, const Vec2& X2, const Vec2& X3);
+
+/// Q whole, w·Kᵀ.
 Eigen::Matrix4d hinge_matrix(const Vec2& X0, const Vec2& X1, const Vec2& X2, const Vec2& X3);
 
 /// Plate rigidity D = E d³ / (12 (1 − ν²)), N·m.

@@ -32,7 +32,7 @@ Hinge make_hinge(const MaterialMesh& mesh, const LayerTopology& topo, int offset
   const auto X = [&](int face, int corner) -> Vec2 { return mesh.X.row(mesh.F(face, corner)); };
   Hinge h;
   h.nodes = {offset + x0, offset + x1, offset + x2, offset + x3};
-  h.Q = hinge_matrix(X(g, (kg + 1) % 3), X(g, (kg + 2) % 3), X(g, kg), X(f, kf));
+  h.q = hinge_factors(X(g, (kg + 1) % 3), X(g, (kg + 2) % 3), X(g, kg), X(f, kf));
   h.stiffness = kb;
   return h;
 }
