@@ -1,12 +1,12 @@
 #pragma once
 /// The linear systems of stress relaxation: a few hundred unknowns, 3×3 blocks, solved by
 /// Jacobi-preconditioned conjugate gradients capped at a number of iterations. The cap is part
-/// of what relaxation does (docs/fracture.md, *Relaxation*), so the solve must come out the
-/// same, bit for bit, as the Eigen::ConjugateGradient<SparseMatrix, Lower | Upper> with
-/// Eigen's DiagonalPreconditioner that relaxation used before: the same sums in the same
-/// order. It is faster because the matrix is kept in blocks, with one column index per nine
-/// values and three rows summed side by side, and because a step's matrix is filled in place
-/// instead of sorted from triplets.
+/// of what relaxation does (docs/fracture.md, *Relaxation*), and the scenes' tears were tuned
+/// with Eigen::ConjugateGradient<SparseMatrix, Lower | Upper> and its DiagonalPreconditioner,
+/// so the solve here gives the same bits as that one: the same sums in the same order. It is
+/// cheaper because the matrix is kept in blocks, with one column index per nine values and
+/// three rows summed side by side, and because a step's matrix is filled in place rather than
+/// sorted from triplets.
 #include <Eigen/Core>
 #include <utility>
 #include <vector>
@@ -19,7 +19,6 @@ class RelaxSystem {
   /// duplicates allowed. The matrix starts at zero.
   RelaxSystem(int n, std::vector<std::pair<int, int>> blocks);
 
-  int size() const { return n_; }
   /// The index of block (i, j), or −1 if it is not in the pattern.
   int find(int i, int j) const;
   void set_zero();

@@ -37,9 +37,11 @@ RelaxReport relax_stress(const SheetModel& model, const std::vector<char>& free,
   }
   const Eigen::Index dim = 3 * static_cast<Eigen::Index>(nodes.size());
   const double inertia = 1.0 / (options.dt * options.dt);
-  // The pattern, once: a block for every two free corners of an element; per element, the
-  // block of each (corner, corner) pair (−1 where one is held).
+  // The pattern, once: every free node's diagonal block and a block for every two free
+  // corners of an element; per element, the block of each (corner, corner) pair (−1 where
+  // one is held).
   std::vector<std::pair<int, int>> pairs;
+  for (int i = 0; i < static_cast<int>(nodes.size()); ++i) pairs.emplace_back(i, i);
   for (std::size_t e : elements)
     for (int a : model.elements[e].nodes)
       for (int b : model.elements[e].nodes)

@@ -18,7 +18,7 @@ struct HingeFactors {
 
 /// A bending stencil: nodes {x0, x1, x2, x3} and its 4×4 matrix (k_b not included), kept as
 /// its two factors (half the size of Q, and a cut copies every hinge of the sheet). Q(i, j)
-/// is w_i·K_j, the one product that forming Q whole rounds it to.
+/// is w_i·K_j, rounded exactly as the entry of Q formed whole (tests/physics/bending_test.cpp).
 struct Hinge {
   std::array<int, 4> nodes{};
   HingeFactors q;

@@ -18,8 +18,8 @@ struct MembraneRest {
 
 /// 2D element stiffness d·A·BᵀCB of a triangle in the material frame (node-major: u0, v0,
 /// u1, …). It is derived from the rest data and the material, and kept by whoever needs it
-/// every substep (the integrator) rather than in every element: it is five times the size of
-/// the rest of an element, and a cut copies the sheet's elements.
+/// every substep (the integrator) rather than in every element: it is over four times the
+/// size of the rest of an element, and a cut copies the sheet's elements.
 using RestStiffness = Eigen::Matrix<double, 6, 6>;
 
 /// Plane-stress constants of a material.
