@@ -4,7 +4,7 @@
 #include <array>
 #include <utility>
 
-#include "lamina/fracture/relax_system.hpp"
+#include "lamina/fracture/relax_solve.hpp"
 #include "lamina/physics/membrane.hpp"
 
 namespace lamina {
@@ -37,35 +37,34 @@ RelaxReport relax_stress(const SheetModel& model, const std::vector<char>& free,
   }
   const Eigen::Index dim = 3 * static_cast<Eigen::Index>(nodes.size());
   const double inertia = 1.0 / (options.dt * options.dt);
-  // The pattern, once: every free node's diagonal block and a block for every two free
-  // corners of an element; per element, the block of each (corner, corner) pair (−1 where
-  // one is held).
+  // The pattern, once (a block for every two free corners of an element; build_pattern adds
+  // the diagonal), and per element the block of T = Aᵀ that each (corner, corner) block of A
+  // goes to, −1 where one corner is held (relax_solve.hpp).
   std::vector<std::pair<int, int>> pairs;
-  for (int i = 0; i < static_cast<int>(nodes.size()); ++i) pairs.emplace_back(i, i);
   for (std::size_t e : elements)
     for (int a : model.elements[e].nodes)
       for (int b : model.elements[e].nodes)
-        if (local[static_cast<std::size_t>(a)] >= 0 && local[static_cast<std::size_t>(b)] >= 0)
+        if (a < b && local[static_cast<std::size_t>(a)] >= 0 &&
+            local[static_cast<std::size_t>(b)] >= 0)
           pairs.emplace_back(local[static_cast<std::size_t>(a)],
                              local[static_cast<std::size_t>(b)]);
-  RelaxSystem A(static_cast<int>(nodes.size()), std::move(pairs));
+  BlockMatrix T;
+  T.build_pattern(static_cast<int>(nodes.size()), std::move(pairs));
   std::vector<std::array<int, 9>> slots(elements.size());
-  for (std::size_t k = 0; k < elements.size(); ++k)
+  for (std::size_t k = 0; k < elements.size(); ++k) {
+    const auto& en = model.elements[elements[k]].nodes;
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) {
-        const auto& en = model.elements[elements[k]].nodes;
         const int la = local[static_cast<std::size_t>(en[static_cast<std::size_t>(a)])];
         const int lb = local[static_cast<std::size_t>(en[static_cast<std::size_t>(b)])];
-        slots[k][static_cast<std::size_t>(3 * a + b)] = la >= 0 && lb >= 0 ? A.find(la, lb) : -1;
+        slots[k][static_cast<std::size_t>(3 * a + b)] = la >= 0 && lb >= 0 ? T.find(lb, la) : -1;
       }
-  std::vector<int> diagonal(nodes.size());
-  for (std::size_t i = 0; i < nodes.size(); ++i)
-    diagonal[i] = A.find(static_cast<int>(i), static_cast<int>(i));
+  }
 
   for (int step = 0; step < options.max_steps; ++step) {
     // Assemble K̂ + M/Δt² over the free nodes and the elastic forces on them: every entry sums
     // the elements in order, then the mass.
-    A.set_zero();
+    T.set_zero();
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(dim);
     for (std::size_t k = 0; k < elements.size(); ++k) {
       const MembraneElement& el = model.elements[elements[k]];
@@ -82,19 +81,19 @@ RelaxReport relax_stress(const SheetModel& model, const std::vector<char>& free,
           const int block = slots[k][static_cast<std::size_t>(3 * a + b)];
           if (block < 0) continue;
           for (int i = 0; i < 3; ++i)
-            for (int j = 0; j < 3; ++j) A.add(block, i, j, K(3 * a + i, 3 * b + j));
+            for (int j = 0; j < 3; ++j) T.block(block)(j, i) += K(3 * a + i, 3 * b + j);
         }
       }
     }
     for (std::size_t i = 0; i < nodes.size(); ++i) {
       const double m = model.mass[static_cast<std::size_t>(nodes[i])] * inertia;
-      for (int j = 0; j < 3; ++j) A.add(diagonal[i], j, j, m);
+      for (int j = 0; j < 3; ++j) T.block(T.diagonal(static_cast<int>(i)))(j, j) += m;
     }
 
     // K̂ Δx = f: the step that would cancel the forces if R stayed as it is.
     Eigen::VectorXd dx;
     const int max_iterations = static_cast<int>(std::max<Eigen::Index>(200, dim));
-    report.pcg_iterations += relax_cg(A, rhs, options.pcg_tolerance, max_iterations, dx);
+    report.pcg_iterations += relax_cg(T, rhs, options.pcg_tolerance, max_iterations, dx);
     ++report.steps;
     double moved = 0.0;
     for (std::size_t i = 0; i < nodes.size(); ++i) {

@@ -1,7 +1,7 @@
-// The relaxation's block system and its conjugate gradients: the same bits and iteration
-// counts as Eigen's ConjugateGradient (Lower | Upper, diagonal preconditioner) over the same
-// entries, which relaxation used before and whose capped result the tears are tuned to.
-#include "lamina/fracture/relax_system.hpp"
+// The relaxation's block product and conjugate gradients: the same bits and iteration counts
+// as Eigen's ConjugateGradient (Lower | Upper, diagonal preconditioner) over the same entries,
+// whose capped result the tears are tuned to.
+#include "lamina/fracture/relax_solve.hpp"
 
 #include <gtest/gtest.h>
 
@@ -46,12 +46,21 @@ std::vector<Entry> strip_system(int n, std::uint64_t seed) {
   return entries;
 }
 
+// T = Aᵀ of A's entries, each summed in the order given (what relax_solve.hpp expects).
+BlockMatrix transposed_blocks(int n, const std::vector<std::pair<int, int>>& blocks,
+                              const std::vector<Entry>& entries) {
+  BlockMatrix T;
+  T.build_pattern(n, blocks);
+  for (const Entry& e : entries) T.block(T.find(e.col_node, e.row_node))(e.b, e.a) += e.value;
+  return T;
+}
+
 bool same_bits(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
   return x.size() == y.size() &&
          std::memcmp(x.data(), y.data(), sizeof(double) * static_cast<std::size_t>(x.size())) == 0;
 }
 
-TEST(RelaxSystem, ConjugateGradientsGiveEigensBitsAndIterations) {
+TEST(RelaxSolve, ConjugateGradientsGiveEigensBitsAndIterations) {
   int capped = 0, converged = 0;
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
     const int n = 10 + static_cast<int>(seed) * 7;
@@ -62,12 +71,11 @@ TEST(RelaxSystem, ConjugateGradientsGiveEigensBitsAndIterations) {
     std::vector<std::pair<int, int>> blocks;
     for (const Entry& e : entries) {
       triplets.emplace_back(3 * e.row_node + e.a, 3 * e.col_node + e.b, e.value);
-      blocks.emplace_back(e.row_node, e.col_node);
+      if (e.row_node != e.col_node) blocks.emplace_back(e.row_node, e.col_node);
     }
     Eigen::SparseMatrix<double> S(dim, dim);
     S.setFromTriplets(triplets.begin(), triplets.end());
-    RelaxSystem A(n, blocks);
-    for (const Entry& e : entries) A.add(A.find(e.row_node, e.col_node), e.a, e.b, e.value);
+    const BlockMatrix T = transposed_blocks(n, blocks, entries);
 
     std::mt19937_64 rng(100 + seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -76,7 +84,7 @@ TEST(RelaxSystem, ConjugateGradientsGiveEigensBitsAndIterations) {
 
     // The product first: each row of it, bit for bit.
     Eigen::VectorXd y;
-    A.multiply(b, y);
+    relax_product(T, b, y);
     const Eigen::VectorXd y_eigen = S.transpose() * b;
     EXPECT_TRUE(same_bits(y, y_eigen)) << "seed " << seed;
     EXPECT_LT((y - S * b).norm(), 1e-12 * (S * b).norm()) << "seed " << seed;
@@ -89,7 +97,7 @@ TEST(RelaxSystem, ConjugateGradientsGiveEigensBitsAndIterations) {
       cg.compute(S);
       const Eigen::VectorXd x_eigen = cg.solve(b);
       Eigen::VectorXd x;
-      const int iterations = relax_cg(A, b, 1e-8, cap, x);
+      const int iterations = relax_cg(T, b, 1e-8, cap, x);
       EXPECT_EQ(iterations, cg.iterations()) << "seed " << seed << ", cap " << cap;
       EXPECT_TRUE(same_bits(x, x_eigen)) << "seed " << seed << ", cap " << cap;
       (iterations == cap ? capped : converged) += 1;
@@ -101,30 +109,23 @@ TEST(RelaxSystem, ConjugateGradientsGiveEigensBitsAndIterations) {
   EXPECT_EQ(converged, 12);
 }
 
-TEST(RelaxSystem, FindsItsBlocksAndStartsFromZero) {
-  RelaxSystem A(3, {{0, 1}, {1, 1}, {0, 0}});
-  EXPECT_GE(A.find(0, 1), 0);
-  EXPECT_GE(A.find(1, 0), 0);  // the pattern is made symmetric
-  EXPECT_NE(A.find(0, 1), A.find(1, 0));
-  EXPECT_EQ(A.find(2, 2), -1);
-  EXPECT_EQ(A.find(0, 2), -1);
-  A.add(A.find(1, 1), 2, 2, 4.0);
-  A.add(A.find(1, 1), 2, 2, 0.5);
-  A.add(A.find(0, 1), 0, 2, 3.0);
-  EXPECT_EQ(A.diagonal(5), 4.5);
-  EXPECT_EQ(A.diagonal(8), 0.0);  // row 2 has no blocks
+// Each row of the product reads the entries of T's row, that is A's column: A(0, 5) = 3
+// reaches y[5] from x[0], not y[0] from x[5].
+TEST(RelaxSolve, ProductReadsTheTransposedEntries) {
+  const std::vector<Entry> entries = {{1, 1, 2, 2, 4.0}, {1, 1, 2, 2, 0.5}, {0, 1, 0, 2, 3.0}};
+  const BlockMatrix T = transposed_blocks(3, {{0, 1}}, entries);
+  EXPECT_EQ(T.block(T.diagonal(1))(2, 2), 4.5);
+  EXPECT_EQ(T.block(T.diagonal(2))(2, 2), 0.0);  // row 2 has only its empty diagonal
   Eigen::VectorXd x = Eigen::VectorXd::Zero(9), y;
   x[5] = 2.0;
-  A.multiply(x, y);
-  // Row 0 of Aᵀ is column 0 of A: nothing there reads x[5] but A(5, 0), which is zero.
+  relax_product(T, x, y);
   EXPECT_EQ(y[0], 0.0);
   EXPECT_EQ(y[5], 9.0);
   x.setZero();
   x[0] = 1.0;
-  A.multiply(x, y);
+  relax_product(T, x, y);
   EXPECT_EQ(y[5], 3.0);  // (Aᵀ)(5, 0) = A(0, 5)
-  A.set_zero();
-  EXPECT_EQ(A.diagonal(5), 0.0);
+  EXPECT_EQ(y[0], 0.0);
 }
 
 }  // namespace
