@@ -84,6 +84,71 @@ TEST(RandomCuts, Seed14RefinesAfter300CutsAsTheIssueDrewThem) {
   EXPECT_LE(m.max_edge_length(), 0.03);
 }
 
+/// The arrays of two extractions, compared whole.
+void expect_same_mesh(const MaterialMesh& got, const MaterialMesh& want) {
+  ASSERT_EQ(got.X.rows(), want.X.rows());
+  ASSERT_EQ(got.F.rows(), want.F.rows());
+  EXPECT_TRUE(got.X == want.X);
+  EXPECT_TRUE(got.F == want.F);
+  EXPECT_EQ(got.vertex_id, want.vertex_id);
+  ASSERT_EQ(got.edges.size(), want.edges.size());
+  for (std::size_t e = 0; e < got.edges.size(); ++e) {
+    EXPECT_EQ(got.edges[e].va, want.edges[e].va) << "edge " << e;
+    EXPECT_EQ(got.edges[e].vb, want.edges[e].vb) << "edge " << e;
+    EXPECT_EQ(got.edges[e].layer_mask, want.edges[e].layer_mask) << "edge " << e;
+    EXPECT_EQ(got.edges[e].kind, want.edges[e].kind) << "edge " << e;
+  }
+}
+
+/// extract_after keeps the faces a cut left alone and merges in the ones it made: its arrays
+/// are those of a whole extraction after every single cut, after runs of 10 cuts extracted
+/// one after the other, and after refinement. A coarsening removes vertices, so the mesh is
+/// then extracted whole, again with the same arrays.
+TEST(RandomCuts, ExtractingWhatTheCutsChangedGivesTheWholeExtraction) {
+  CutSquare s(11, DrawOrder::XFirst);
+  MaterialMesh previous = s.t.extract();
+  int local_count = 0;
+  for (int k = 1; k <= 240; ++k) {
+    SCOPED_TRACE("cut " + std::to_string(k));
+    s.cut();
+    if (k % 120 == 0) s.refine();
+    bool local = false;
+    previous = s.t.extract_after(previous, &local);
+    local_count += local ? 1 : 0;
+    // Every cut for the first 60, then every 10th: the runs between take their rows from
+    // extract_after alone.
+    if (k <= 60 || k % 10 == 0) {
+      const MaterialMesh whole = s.t.extract();
+      expect_same_mesh(previous, whole);
+      if (::testing::Test::HasFailure()) return;
+    }
+  }
+  EXPECT_EQ(local_count, 240);
+
+  // Coarsening: the vertices on no constraint, tried under a field twice as coarse.
+  const std::set<int> on_constraint = [&] {
+    std::set<int> v;
+    for (const ConstrainedEdge& e : previous.edges) v.insert({e.va, e.vb});
+    return v;
+  }();
+  std::vector<std::int64_t> candidates;
+  for (int v = 0; v < previous.num_vertices(); ++v)
+    if (on_constraint.count(v) == 0) candidates.push_back(previous.vertex_id[v]);
+  RefineOptions coarse;
+  coarse.max_edge = 0.06;
+  const CoarsenResult r = s.t.coarsen(candidates, coarse);
+  ASSERT_FALSE(r.removed.empty());
+  bool local = true;
+  const MaterialMesh after = s.t.extract_after(previous, &local);
+  EXPECT_FALSE(local);
+  expect_same_mesh(after, s.t.extract());
+  // And the cuts after it are local again.
+  s.cut();
+  const MaterialMesh next = s.t.extract_after(after, &local);
+  EXPECT_TRUE(local);
+  expect_same_mesh(next, s.t.extract());
+}
+
 /// 500 cuts, each followed by the checks of every invariant, with a refine after every 100.
 TEST(RandomCuts, FiveHundredCutsKeepEveryInvariant) {
   CutSquare s(7, DrawOrder::XFirst);

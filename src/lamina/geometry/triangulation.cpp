@@ -16,6 +16,7 @@
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -37,6 +38,7 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 /// the default is "none yet" rather than an uninitialised integer.
 struct StableId {
   std::int64_t value = -1;
+  int row = -1;  ///< the vertex's row in the last extraction (−1: not in it)
 };
 
 using VertexBase =
@@ -46,6 +48,7 @@ using VertexBase =
 /// face made by an edit is known to be unmarked, and only those need marking after a cut.
 struct DomainMarked {
   bool known = false;
+  int row = -1;  ///< the face's row in the last extraction (−1: not in it)
 };
 
 using FaceBase = CGAL::Triangulation_face_base_with_info_2<DomainMarked, Kernel,
@@ -235,6 +238,14 @@ struct Triangulation::Impl {
   /// looked up for every constrained edge of every extract, so it is hashed (a tree of
   /// pointers cost a cache miss per level) and never iterated.
   std::unordered_map<ConstraintId, Mark, ConstraintIdHash> marks;
+  /// What the last extraction produced. The rows it gave every vertex and face are kept in
+  /// their infos, so the next extraction can keep what an edit left alone (extract_after).
+  struct Extracted {
+    bool valid = false;
+    std::int64_t next_id = 0;  ///< every vertex it holds has a smaller id
+    int vertices = 0, faces = 0;
+  };
+  mutable Extracted extracted;
 
   std::uint32_t all_layers() const {
     return num_layers >= 32 ? ~std::uint32_t{0} : ((std::uint32_t{1} << num_layers) - 1u);
@@ -760,85 +771,46 @@ CoarsenResult Triangulation::coarsen(const std::vector<std::int64_t>& candidates
   return result;
 }
 
-MaterialMesh Triangulation::extract() const {
-  const Impl& m = *impl_;
-  MaterialMesh mesh;
-  std::vector<FaceHandle> faces;
-  for (auto f = m.cdt.finite_faces_begin(); f != m.cdt.finite_faces_end(); ++f)
-    if (f->is_in_domain()) faces.push_back(f);
+namespace {
 
-  // Vertices touching an in-domain face, in stable-id order: ids are dense, so the vertices
-  // are bucketed by id rather than sorted or hashed.
-  const auto ids = static_cast<std::size_t>(m.next_id);
-  std::vector<VertexHandle> by_id(ids);
-  for (const FaceHandle& f : faces)
-    for (int k = 0; k < 3; ++k)
-      by_id[static_cast<std::size_t>(f->vertex(k)->info().value)] = f->vertex(k);
-  std::vector<int> row_of(ids, -1);
-  int nv = 0;
-  for (std::size_t id = 0; id < ids; ++id)
-    if (by_id[id] != VertexHandle()) row_of[id] = nv++;
-  mesh.X.resize(nv, 2);
-  mesh.vertex_id.resize(static_cast<std::size_t>(nv));
-  for (std::size_t id = 0; id < ids; ++id) {
-    if (row_of[id] < 0) continue;
-    const Eigen::Index r = row_of[id];
-    mesh.X(r, 0) = by_id[id]->point().x();
-    mesh.X(r, 1) = by_id[id]->point().y();
-    mesh.vertex_id[static_cast<std::size_t>(r)] = static_cast<std::int64_t>(id);
-  }
-  const auto row = [&row_of](const VertexHandle& v) {
-    return row_of[static_cast<std::size_t>(v->info().value)];
-  };
+/// `t` rotated to start at its smallest entry (a CCW face keeps its orientation).
+std::array<int, 3> canonical(std::array<int, 3> t) {
+  std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+  return t;
+}
 
-  // Faces CCW (as CGAL keeps them), rotated to start at their smallest row, sorted: bucketed
-  // by that first row, then each (small) bucket sorted.
-  std::vector<int> start(static_cast<std::size_t>(nv) + 1, 0);
-  std::vector<std::array<int, 3>> tris(faces.size());
-  for (std::size_t i = 0; i < faces.size(); ++i) {
-    std::array<int, 3> t{row(faces[i]->vertex(0)), row(faces[i]->vertex(1)),
-                         row(faces[i]->vertex(2))};
-    const int first = static_cast<int>(std::min_element(t.begin(), t.end()) - t.begin());
-    std::rotate(t.begin(), t.begin() + first, t.end());
-    tris[i] = t;
-    ++start[static_cast<std::size_t>(t[0]) + 1];
-  }
-  for (std::size_t v = 0; v + 1 < start.size(); ++v) start[v + 1] += start[v];
-  std::vector<std::array<int, 3>> sorted(tris.size());
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (const auto& t : tris)
-      sorted[static_cast<std::size_t>(fill[static_cast<std::size_t>(t[0])]++)] = t;
-  }
-  for (std::size_t v = 0; v + 1 < start.size(); ++v)
-    std::sort(sorted.begin() + start[v], sorted.begin() + start[v + 1]);
-  mesh.F.resize(static_cast<Eigen::Index>(sorted.size()), 3);
-  for (std::size_t i = 0; i < sorted.size(); ++i)
-    for (int k = 0; k < 3; ++k)
-      mesh.F(static_cast<Eigen::Index>(i), k) = sorted[i][static_cast<std::size_t>(k)];
+/// Face f's vertex rows from the last extraction, canonical.
+std::array<int, 3> face_rows(const FaceHandle& f) {
+  return canonical({f->vertex(0)->info().row, f->vertex(1)->info().row, f->vertex(2)->info().row});
+}
 
-  // Constrained edges next to at least one in-domain face, with merged marks. The
-  // sub-constraints come with their contexts, so no edge is looked up in CGAL's map.
-  for (auto it = m.cdt.subconstraints_begin(); it != m.cdt.subconstraints_end(); ++it) {
+/// Constrained edges next to at least one in-domain face, with merged marks, between the
+/// vertices' rows (which every vertex of an in-domain face must have). The sub-constraints
+/// come with their contexts, so no edge is looked up in CGAL's map.
+void collect_edges(const Cdtp& cdt,
+                   const std::unordered_map<ConstraintId, Mark, ConstraintIdHash>& marks,
+                   MaterialMesh& mesh) {
+  mesh.edges.clear();
+  for (auto it = cdt.subconstraints_begin(); it != cdt.subconstraints_end(); ++it) {
     const VertexHandle va = it->first.first, vb = it->first.second;
     FaceHandle f;
     int i = 0;
-    if (!m.cdt.is_edge(va, vb, f, i)) continue;
+    if (!cdt.is_edge(va, vb, f, i)) continue;
     const FaceHandle g = f->neighbor(i);
-    const bool touches = (!m.cdt.is_infinite(f) && f->is_in_domain()) ||
-                         (!m.cdt.is_infinite(g) && g->is_in_domain());
+    const bool touches =
+        (!cdt.is_infinite(f) && f->is_in_domain()) || (!cdt.is_infinite(g) && g->is_in_domain());
     if (!touches) continue;
     Mark mark;
     bool first = true;
     for (auto& context : *it->second) {
-      const auto found = m.marks.find(context.id());
-      const Mark here = found == m.marks.end() ? Mark{} : found->second;
+      const auto found = marks.find(context.id());
+      const Mark here = found == marks.end() ? Mark{} : found->second;
       mark = first ? here : merge(mark, here);
       first = false;
     }
     ConstrainedEdge ce;
-    ce.va = std::min(row(va), row(vb));
-    ce.vb = std::max(row(va), row(vb));
+    ce.va = std::min(va->info().row, vb->info().row);
+    ce.vb = std::max(va->info().row, vb->info().row);
     ce.layer_mask = mark.mask;
     ce.kind = mark.kind;
     mesh.edges.push_back(ce);
@@ -847,6 +819,169 @@ MaterialMesh Triangulation::extract() const {
             [](const ConstrainedEdge& x, const ConstrainedEdge& y) {
               return std::make_pair(x.va, x.vb) < std::make_pair(y.va, y.vb);
             });
+}
+
+}  // namespace
+
+MaterialMesh Triangulation::extract() const {
+  const Impl& m = *impl_;
+  MaterialMesh mesh;
+  std::vector<FaceHandle> faces;
+  for (auto f = m.cdt.finite_faces_begin(); f != m.cdt.finite_faces_end(); ++f) {
+    f->info().row = -1;
+    if (f->is_in_domain()) faces.push_back(f);
+  }
+
+  // Vertices touching an in-domain face, in stable-id order: ids are dense, so the vertices
+  // are bucketed by id rather than sorted or hashed.
+  const auto ids = static_cast<std::size_t>(m.next_id);
+  std::vector<VertexHandle> by_id(ids);
+  for (const FaceHandle& f : faces)
+    for (int k = 0; k < 3; ++k)
+      by_id[static_cast<std::size_t>(f->vertex(k)->info().value)] = f->vertex(k);
+  for (auto v = m.cdt.finite_vertices_begin(); v != m.cdt.finite_vertices_end(); ++v)
+    v->info().row = -1;
+  int nv = 0;
+  for (std::size_t id = 0; id < ids; ++id)
+    if (by_id[id] != VertexHandle()) by_id[id]->info().row = nv++;
+  mesh.X.resize(nv, 2);
+  mesh.vertex_id.resize(static_cast<std::size_t>(nv));
+  for (std::size_t id = 0; id < ids; ++id) {
+    if (by_id[id] == VertexHandle()) continue;
+    const Eigen::Index r = by_id[id]->info().row;
+    mesh.X(r, 0) = by_id[id]->point().x();
+    mesh.X(r, 1) = by_id[id]->point().y();
+    mesh.vertex_id[static_cast<std::size_t>(r)] = static_cast<std::int64_t>(id);
+  }
+
+  // Faces CCW (as CGAL keeps them), rotated to start at their smallest row, sorted: bucketed
+  // by that first row, then each (small) bucket sorted. The fourth entry says which face.
+  std::vector<int> start(static_cast<std::size_t>(nv) + 1, 0);
+  std::vector<std::array<int, 4>> tris(faces.size());
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    const std::array<int, 3> t = face_rows(faces[i]);
+    tris[i] = {t[0], t[1], t[2], static_cast<int>(i)};
+    ++start[static_cast<std::size_t>(t[0]) + 1];
+  }
+  for (std::size_t v = 0; v + 1 < start.size(); ++v) start[v + 1] += start[v];
+  std::vector<std::array<int, 4>> sorted(tris.size());
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (const auto& t : tris)
+      sorted[static_cast<std::size_t>(fill[static_cast<std::size_t>(t[0])]++)] = t;
+  }
+  for (std::size_t v = 0; v + 1 < start.size(); ++v)
+    std::sort(sorted.begin() + start[v], sorted.begin() + start[v + 1]);
+  mesh.F.resize(static_cast<Eigen::Index>(sorted.size()), 3);
+  for (std::size_t i = 0; i < sorted.size(); ++i) {
+    for (int k = 0; k < 3; ++k)
+      mesh.F(static_cast<Eigen::Index>(i), k) = sorted[i][static_cast<std::size_t>(k)];
+    faces[static_cast<std::size_t>(sorted[i][3])]->info().row = static_cast<int>(i);
+  }
+
+  collect_edges(m.cdt, m.marks, mesh);
+  m.extracted = {true, m.next_id, nv, mesh.num_faces()};
+  return mesh;
+}
+
+MaterialMesh Triangulation::extract_after(const MaterialMesh& previous, bool* local) const {
+  if (local != nullptr) *local = false;
+  const Impl& m = *impl_;
+  const int nv_old = previous.num_vertices(), nf_old = previous.num_faces();
+  if (!m.extracted.valid || m.extracted.vertices != nv_old || m.extracted.faces != nf_old)
+    return extract();
+
+  // Every in-domain face is either still an old row (its row, and the vertices that row
+  // had: CGAL edits some faces in place) or one the edits made.
+  std::vector<FaceHandle> holder(static_cast<std::size_t>(nf_old));
+  std::vector<FaceHandle> fresh;
+  for (auto f = m.cdt.finite_faces_begin(); f != m.cdt.finite_faces_end(); ++f) {
+    if (!f->is_in_domain()) {
+      f->info().row = -1;
+      continue;
+    }
+    const int r = f->info().row;
+    if (r >= 0 && r < nf_old && holder[static_cast<std::size_t>(r)] == FaceHandle()) {
+      const std::array<int, 3> t = face_rows(f);
+      if (t[0] >= 0 && t[0] == previous.F(r, 0) && t[1] == previous.F(r, 1) &&
+          t[2] == previous.F(r, 2)) {
+        holder[static_cast<std::size_t>(r)] = f;
+        continue;
+      }
+    }
+    fresh.push_back(f);
+  }
+
+  // The vertices must be the old ones, all still on some face, and new ones with larger ids
+  // than any of them: then the old rows stay and the new ones follow in id order, as a whole
+  // extraction would number them. Otherwise (a vertex removed, one outside the domain
+  // brought in) the mesh is extracted whole.
+  std::vector<char> on_face(static_cast<std::size_t>(nv_old), 0);
+  for (int r = 0; r < nf_old; ++r)
+    if (holder[static_cast<std::size_t>(r)] != FaceHandle())
+      for (int k = 0; k < 3; ++k) on_face[static_cast<std::size_t>(previous.F(r, k))] = 1;
+  constexpr int kCollected = -2;
+  std::vector<VertexHandle> added;
+  for (const FaceHandle& f : fresh)
+    for (int k = 0; k < 3; ++k) {
+      const VertexHandle v = f->vertex(k);
+      const int row = v->info().row;
+      if (row >= nv_old) return extract();
+      if (row >= 0) {
+        on_face[static_cast<std::size_t>(row)] = 1;
+      } else if (row != kCollected) {
+        if (v->info().value < m.extracted.next_id) return extract();
+        v->info().row = kCollected;
+        added.push_back(v);
+      }
+    }
+  if (std::find(on_face.begin(), on_face.end(), 0) != on_face.end()) return extract();
+  std::sort(added.begin(), added.end(), [](const VertexHandle& a, const VertexHandle& b) {
+    return a->info().value < b->info().value;
+  });
+  const int nv = nv_old + static_cast<int>(added.size());
+  MaterialMesh mesh;
+  mesh.X.resize(nv, 2);
+  mesh.X.topRows(nv_old) = previous.X;
+  mesh.vertex_id = previous.vertex_id;
+  for (std::size_t k = 0; k < added.size(); ++k) {
+    const int r = nv_old + static_cast<int>(k);
+    added[k]->info().row = r;
+    mesh.X(r, 0) = added[k]->point().x();
+    mesh.X(r, 1) = added[k]->point().y();
+    mesh.vertex_id.push_back(added[k]->info().value);
+  }
+
+  // The old rows that stayed, in their order, merged with the new faces sorted.
+  std::vector<std::array<int, 4>> made(fresh.size());
+  for (std::size_t i = 0; i < fresh.size(); ++i) {
+    const std::array<int, 3> t = face_rows(fresh[i]);
+    made[i] = {t[0], t[1], t[2], static_cast<int>(i)};
+  }
+  std::sort(made.begin(), made.end());
+  const auto kept = static_cast<Eigen::Index>(std::count_if(
+      holder.begin(), holder.end(), [](const FaceHandle& f) { return f != FaceHandle(); }));
+  mesh.F.resize(kept + static_cast<Eigen::Index>(made.size()), 3);
+  int out = 0;
+  std::size_t a = 0;
+  const auto emit_made = [&] {
+    mesh.F.row(out) << made[a][0], made[a][1], made[a][2];
+    fresh[static_cast<std::size_t>(made[a][3])]->info().row = out++;
+    ++a;
+  };
+  for (int r = 0; r < nf_old; ++r) {
+    if (holder[static_cast<std::size_t>(r)] == FaceHandle()) continue;
+    const std::array<int, 3> old{previous.F(r, 0), previous.F(r, 1), previous.F(r, 2)};
+    while (a < made.size() && std::array<int, 3>{made[a][0], made[a][1], made[a][2]} < old)
+      emit_made();
+    mesh.F.row(out) = previous.F.row(r);
+    holder[static_cast<std::size_t>(r)]->info().row = out++;
+  }
+  while (a < made.size()) emit_made();
+
+  collect_edges(m.cdt, m.marks, mesh);
+  m.extracted = {true, m.next_id, nv, mesh.num_faces()};
+  if (local != nullptr) *local = true;
   return mesh;
 }
 

@@ -93,6 +93,13 @@ class Triangulation {
   /// their marks. Vertex rows are ordered by stable id, faces canonically, so two
   /// triangulations built the same way extract to identical arrays.
   MaterialMesh extract() const;
+  /// The same arrays as extract(), found from what changed since `previous`, which must be
+  /// the last mesh extracted from this triangulation: its faces that are still there keep
+  /// their order, new ones are merged in, new vertices follow the old ones. Cuts and
+  /// refinement only add vertices, and cost a pass over the faces instead of a sort; after a
+  /// change that removes a vertex (or with any other `previous`) the mesh is extracted
+  /// whole. `local`, if given, tells which was done.
+  MaterialMesh extract_after(const MaterialMesh& previous, bool* local = nullptr) const;
 
   int num_layers() const;
 
