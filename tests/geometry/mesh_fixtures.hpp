@@ -1,5 +1,7 @@
 #pragma once
 /// Domains and measurements shared by the triangulation tests.
+#include <gtest/gtest.h>
+
 #include <cstdint>
 #include <map>
 #include <vector>
@@ -8,6 +10,22 @@
 #include "lamina/mesh/layer_topology.hpp"
 
 namespace lamina::test {
+
+/// Two extractions' arrays, compared whole: rows, faces, ids and constrained edges.
+inline void expect_same_mesh(const MaterialMesh& got, const MaterialMesh& want) {
+  ASSERT_EQ(got.X.rows(), want.X.rows());
+  ASSERT_EQ(got.F.rows(), want.F.rows());
+  EXPECT_TRUE(got.X == want.X);
+  EXPECT_TRUE(got.F == want.F);
+  EXPECT_EQ(got.vertex_id, want.vertex_id);
+  ASSERT_EQ(got.edges.size(), want.edges.size());
+  for (std::size_t e = 0; e < got.edges.size(); ++e) {
+    EXPECT_EQ(got.edges[e].va, want.edges[e].va) << "edge " << e;
+    EXPECT_EQ(got.edges[e].vb, want.edges[e].vb) << "edge " << e;
+    EXPECT_EQ(got.edges[e].layer_mask, want.edges[e].layer_mask) << "edge " << e;
+    EXPECT_EQ(got.edges[e].kind, want.edges[e].kind) << "edge " << e;
+  }
+}
 
 /// The unit square [0,1]², counter-clockwise.
 inline Domain unit_square() {

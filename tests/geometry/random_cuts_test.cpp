@@ -22,6 +22,7 @@ namespace {
 
 using test::CutSquare;
 using test::DrawOrder;
+using test::expect_same_mesh;
 using test::RandomCut;
 
 constexpr double kPi = 3.14159265358979323846;
@@ -82,22 +83,6 @@ TEST(RandomCuts, Seed14RefinesAfter300CutsAsTheIssueDrewThem) {
   const InvariantReport r = check_material_mesh(m, 2, 1.0);
   EXPECT_TRUE(r.ok()) << r.summary();
   EXPECT_LE(m.max_edge_length(), 0.03);
-}
-
-/// The arrays of two extractions, compared whole.
-void expect_same_mesh(const MaterialMesh& got, const MaterialMesh& want) {
-  ASSERT_EQ(got.X.rows(), want.X.rows());
-  ASSERT_EQ(got.F.rows(), want.F.rows());
-  EXPECT_TRUE(got.X == want.X);
-  EXPECT_TRUE(got.F == want.F);
-  EXPECT_EQ(got.vertex_id, want.vertex_id);
-  ASSERT_EQ(got.edges.size(), want.edges.size());
-  for (std::size_t e = 0; e < got.edges.size(); ++e) {
-    EXPECT_EQ(got.edges[e].va, want.edges[e].va) << "edge " << e;
-    EXPECT_EQ(got.edges[e].vb, want.edges[e].vb) << "edge " << e;
-    EXPECT_EQ(got.edges[e].layer_mask, want.edges[e].layer_mask) << "edge " << e;
-    EXPECT_EQ(got.edges[e].kind, want.edges[e].kind) << "edge " << e;
-  }
 }
 
 /// extract_after keeps the faces a cut left alone and merges in the ones it made: its arrays

@@ -180,18 +180,8 @@ TEST(Triangulation, ExtractionIsDeterministic) {
   const MaterialMesh a = build_busy_mesh();
   const MaterialMesh b = build_busy_mesh();
   ASSERT_GT(a.num_faces(), 100);
-  ASSERT_EQ(a.X.rows(), b.X.rows());
-  ASSERT_EQ(a.F.rows(), b.F.rows());
-  EXPECT_TRUE(a.X == b.X);
-  EXPECT_TRUE(a.F == b.F);
-  EXPECT_EQ(a.vertex_id, b.vertex_id);
-  ASSERT_EQ(a.edges.size(), b.edges.size());
-  for (std::size_t i = 0; i < a.edges.size(); ++i) {
-    EXPECT_EQ(a.edges[i].va, b.edges[i].va);
-    EXPECT_EQ(a.edges[i].vb, b.edges[i].vb);
-    EXPECT_EQ(a.edges[i].layer_mask, b.edges[i].layer_mask);
-    EXPECT_EQ(a.edges[i].kind, b.edges[i].kind);
-  }
+  test::expect_same_mesh(a, b);
+  if (::testing::Test::HasFatalFailure()) return;
   // Canonical layout: faces start at their smallest vertex and are sorted; edges sorted.
   for (int f = 0; f < a.num_faces(); ++f) {
     EXPECT_LT(a.F(f, 0), a.F(f, 1));
