@@ -8,15 +8,35 @@ include(GoogleTest)
 # A folder may set LAMINA_TIMEOUT_<folder> (seconds, release build) to give each of its
 # ctest entries a TIMEOUT, so that a hang fails the entry instead of blocking the run; the
 # sanitizer build runs about ten times slower and gets ten times as long.
+# The helpers every test executable shares (tests/support/test_support.*), compiled once.
+add_library(lamina_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+target_include_directories(lamina_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lamina_test_support PUBLIC Eigen3::Eigen)
+target_compile_definitions(lamina_test_support PRIVATE
+  LAMINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  LAMINA_BINARY="$<TARGET_FILE:lamina_cli>"
+  LAMINA_TEST_TMP="${CMAKE_BINARY_DIR}/test-tmp")
+
 function(lamina_test_exe name prefix label timeout srcs)
-  add_executable(${name} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+  add_executable(${name} ${srcs})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARGN} lamina_test_support GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     LAMINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     LAMINA_BINARY="$<TARGET_FILE:lamina_cli>"
     LAMINA_TEST_TMP="${CMAKE_BINARY_DIR}/test-tmp")
+  # The sanitizer build compiles the tests' own code at -O0, where the modules stay at -O1:
+  # that halves the compile time of a test file, and the tests spend their time in the
+  # modules.
+  if(LAMINA_SANITIZE)
+    target_compile_options(${name} PRIVATE -O0)
+  endif()
   set(props LABELS "${label}")
+  # ctest -j starts the dearest tests first (COST), so that the long ones do not run alone
+  # at the end of the suite; a fresh clone has no timings of earlier runs to go by.
+  if(label STREQUAL "slow")
+    list(APPEND props COST 10)
+  endif()
   if(timeout)
     if(LAMINA_SANITIZE)
       math(EXPR timeout "${timeout} * 10")
@@ -42,7 +62,8 @@ function(lamina_test_dir dir)
   if(fast)
     lamina_test_exe(test_${dir} "${dir}." fast "${timeout}" "${fast}" ${ARGN})
   endif()
-  if(slow)
+  # The sanitizer build runs no slow test (CMakePresets.json), so it does not build them.
+  if(slow AND NOT LAMINA_SANITIZE)
     lamina_test_exe(test_${dir}_slow "${dir}." slow "${timeout}" "${slow}" ${ARGN})
   endif()
 endfunction()
@@ -79,7 +100,8 @@ endforeach()
 # libFuzzer on the scene parser for a bounded time. The script builds the fuzzer with clang
 # (the suite itself may use g++), so the timeout covers a build from scratch as well.
 add_test(NAME fuzz.scene_parser COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz-scene 30)
-set_tests_properties(fuzz.scene_parser PROPERTIES LABELS slow TIMEOUT 900)
+# It takes 3-4 min (most of it compiling), so it starts before every other test.
+set_tests_properties(fuzz.scene_parser PROPERTIES LABELS slow TIMEOUT 900 COST 1000)
 
 # In the sanitizer build: a memory error and an undefined behaviour must each stop a program
 # with a report (never print and carry on), and a clean run must still pass.

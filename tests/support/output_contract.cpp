@@ -8,11 +8,12 @@
 #include <fstream>
 #include <map>
 #include <optional>
-#include <regex>
 #include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+
+#include "lamina/core/numbered_name.hpp"
 
 namespace lamina::test {
 namespace {
@@ -417,9 +418,6 @@ Stats check_stats(Report& r, const RunShape& shape) {
 void check_frames(Report& r, const json& manifest, const std::optional<json>& summary,
                   const RunShape& shape, const std::map<int, json>& stats, int ran) {
   const std::string mf = "manifest.json";
-  const std::regex layer_name(R"(layer(\d{1,6})_(\d{5})\.ply)");
-  const std::regex material_name(R"((\d{5})\.ply)");
-  const std::regex numbered(R"((?:frames/layer\d+_|material/)(\d{5})\.ply)");
 
   // Which frames the table must list: 0 … ran every `output.every`, and the last one of a
   // completed run.
@@ -462,9 +460,13 @@ void check_frames(Report& r, const json& manifest, const std::optional<json>& su
       const std::string name = file.get<std::string>();
       files.insert(name);
       listed.insert(name);
-      std::smatch m;
-      if (std::regex_match(name, m, numbered) && std::stoi(m[1].str()) != fr)
-        r.add(name, "listed under " + at + " in manifest.json");
+      // A frame file named after another frame than the row's.
+      std::optional<int> numbered;
+      if (const auto in_frames = match_numbered(name, "frames/layer{}_{5}.ply"))
+        numbered = (*in_frames)[1];
+      else if (const auto in_material = match_numbered(name, "material/{5}.ply"))
+        numbered = (*in_material)[0];
+      if (numbered && *numbered != fr) r.add(name, "listed under " + at + " in manifest.json");
       if (!fs::is_regular_file(r.out / name))
         r.add(name, "missing (manifest.json " + at + " lists it)");
     }
@@ -496,8 +498,8 @@ void check_frames(Report& r, const json& manifest, const std::optional<json>& su
                       std::to_string(*want) + " " + source);
   };
   for (const auto& [dir, pattern] :
-       {std::pair<std::string, const std::regex*>{"frames", &layer_name},
-        {"material", &material_name}}) {
+       {std::pair<std::string, const char*>{"frames", "layer{1,6}_{5}.ply"},
+        {"material", "{5}.ply"}}) {
     if (!fs::is_directory(r.out / dir)) {
       r.add(dir + "/", "missing");
       continue;
@@ -505,23 +507,24 @@ void check_frames(Report& r, const json& manifest, const std::optional<json>& su
     for (const auto& entry : fs::directory_iterator(r.out / dir)) {
       const std::string leaf = entry.path().filename().string();
       const std::string name = dir + "/" + leaf;
-      std::smatch m;
-      if (!std::regex_match(leaf, m, *pattern)) {
+      const auto m = match_numbered(leaf, pattern);
+      if (!m) {
         r.add(name, dir == "frames" ? "does not match layer<L>_<FFFFF>.ply"
                                     : "does not match <FFFFF>.ply");
         continue;
       }
       if (!listed.count(name)) r.add(name, "not listed in manifest.json's frame table");
       if (dir == "frames") {
-        const int layer = std::stoi(m[1].str()), fr = std::stoi(m[2].str());
+        const int layer = (*m)[0], fr = (*m)[1];
         if (layer >= shape.layers)
-          r.add(name, "layer " + m[1].str() + " but the run has " + std::to_string(shape.layers));
+          r.add(name, "layer " + std::to_string(layer) + " but the run has " +
+                          std::to_string(shape.layers));
         const auto counts = check_ply(r, name, kLayerPly);
         if (!counts) continue;
         expect_count(name, *counts, "vertex", stats_count(fr, "nodes", layer), "nodes");
         expect_count(name, *counts, "face", stats_count(fr, "triangles", -1), "triangles");
       } else {
-        const int fr = std::stoi(m[1].str());
+        const int fr = (*m)[0];
         const auto counts = check_ply(r, name, kMaterialPly);
         if (!counts) continue;
         expect_count(name, *counts, "vertex", stats_count(fr, "vertices", -1), "vertices");
@@ -534,13 +537,12 @@ void check_frames(Report& r, const json& manifest, const std::optional<json>& su
 void check_checkpoints(Report& r, int ran) {
   const fs::path dir = r.out / "checkpoints";
   if (!fs::is_directory(dir)) return;  // a run may write none
-  const std::regex ckpt_name(R"((\d{5})\.ckpt)");
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string leaf = entry.path().filename().string();
-    std::smatch m;
-    if (!std::regex_match(leaf, m, ckpt_name))
+    const auto m = match_numbered(leaf, "{5}.ckpt");
+    if (!m)
       r.add("checkpoints/" + leaf, "does not match <FFFFF>.ckpt");
-    else if (std::stoi(m[1].str()) > ran)
+    else if ((*m)[0] > ran)
       r.add("checkpoints/" + leaf, "is after the last frame that ran, " + std::to_string(ran));
   }
 }

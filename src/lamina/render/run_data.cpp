@@ -5,12 +5,12 @@
 #include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <set>
 #include <sstream>
 
 #include "lamina/core/atomic_file.hpp"
 #include "lamina/core/error.hpp"
+#include "lamina/core/numbered_name.hpp"
 #include "lamina/io/image.hpp"
 
 namespace lamina::render {
@@ -128,19 +128,18 @@ void read_scene(const json& s, RunData& run) {
   }
 }
 
-std::vector<int> numbered_files(const std::filesystem::path& dir, const std::regex& pattern,
+std::vector<int> numbered_files(const std::filesystem::path& dir, const char* pattern,
                                 std::map<int, std::set<int>>* per_layer) {
   std::set<int> found;
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) return {};
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
-    std::smatch m;
-    const std::string name = entry.path().filename().string();
-    if (!std::regex_match(name, m, pattern)) continue;
+    const auto n = match_numbered(entry.path().filename().string(), pattern);
+    if (!n) continue;
     if (per_layer) {
-      (*per_layer)[std::stoi(m[1].str())].insert(std::stoi(m[2].str()));
+      (*per_layer)[(*n)[0]].insert((*n)[1]);
     } else {
-      found.insert(std::stoi(m[1].str()));
+      found.insert((*n)[0]);
     }
   }
   return {found.begin(), found.end()};
@@ -246,7 +245,7 @@ RunData load_run(const std::filesystem::path& dir) {
 
   // Frames: every layer the scene lists (or the files show) must have a PLY.
   std::map<int, std::set<int>> per_layer;
-  numbered_files(dir / "frames", std::regex(R"(layer(\d+)_(\d+)\.ply)"), &per_layer);
+  numbered_files(dir / "frames", "layer{}_{}.ply", &per_layer);
   int layers = static_cast<int>(run.layer_colors.size());
   if (!per_layer.empty()) layers = std::max(layers, per_layer.rbegin()->first + 1);
   run.num_layers = layers;
@@ -272,7 +271,7 @@ RunData load_run(const std::filesystem::path& dir) {
       if (all) run.frames.push_back(f);
     }
   }
-  run.material_frames = numbered_files(dir / "material", std::regex(R"((\d+)\.ply)"), nullptr);
+  run.material_frames = numbered_files(dir / "material", "{}.ply", nullptr);
 
   const std::filesystem::path stats_path = dir / "stats.jsonl";
   if (std::filesystem::exists(stats_path, ec)) run.stats = parse_stats(read_file(stats_path));

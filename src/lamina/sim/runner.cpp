@@ -11,12 +11,12 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include "lamina/core/atomic_file.hpp"
 #include "lamina/core/error.hpp"
 #include "lamina/core/hash.hpp"
+#include "lamina/core/numbered_name.hpp"
 #include "lamina/core/version.hpp"
 #include "lamina/io/checkpoint.hpp"
 #include "lamina/io/image.hpp"
@@ -141,9 +141,8 @@ class Driver {
     for (const auto& row : manifest_["frames"])
       for (const auto& file : row["files"]) {
         const std::string name = file.get<std::string>();
-        std::smatch m;
-        if (std::regex_search(name, m, std::regex("layer(\\d+)_\\d+\\.vtu$")))
-          pvd_.add(row["time"].get<double>(), std::stoi(m[1].str()), name);
+        if (const auto n = match_numbered(name, "vtu/layer{}_{}.vtu"))
+          pvd_.add(row["time"].get<double>(), (*n)[0], name);
       }
   }
 
@@ -282,6 +281,18 @@ int thread_count(int requested) {
 
 /// Keeps only what belongs to frames ≤ frame: stats lines, frame files, material meshes,
 /// checkpoints, and the manifest's frame table.
+/// The frame of a numbered output file (`layer1_00042.ply`, `00042.ckpt`): the five digits
+/// before its extension.
+std::optional<int> file_frame(const std::string& name) {
+  const std::size_t dot = name.rfind('.');
+  if (dot == std::string::npos || dot < 5) return std::nullopt;
+  const std::string ext = name.substr(dot + 1);
+  if (ext != "ply" && ext != "ckpt" && ext != "obj" && ext != "vtu") return std::nullopt;
+  const auto n = match_numbered(std::string_view(name).substr(dot - 5), "{5}." + ext);
+  if (!n) return std::nullopt;
+  return (*n)[0];
+}
+
 void truncate_after(const RunFolder& folder, int frame, nlohmann::ordered_json& manifest) {
   std::ifstream in(folder.stats_path());
   std::string line, kept;
@@ -294,14 +305,13 @@ void truncate_after(const RunFolder& folder, int frame, nlohmann::ordered_json& 
     }
   }
   write_file_atomic(folder.stats_path(), kept);
-  const std::regex numbered(".*_?(\\d{5})\\.(ply|ckpt|obj|vtu)$");
   for (const char* sub : {"frames", "material", "checkpoints", "obj", "vtu"}) {
     const fs::path dir = folder.root() / sub;
     if (!fs::exists(dir)) continue;
     for (const auto& e : fs::directory_iterator(dir)) {
       const std::string name = e.path().filename().string();
-      std::smatch m;
-      if (std::regex_match(name, m, numbered) && std::stoi(m[1].str()) > frame)
+      const std::optional<int> numbered = file_frame(name);
+      if (numbered && *numbered > frame)
         fs::remove(e.path());
       else if (name.size() > 4 && name.substr(name.size() - 4) == ".tmp")
         fs::remove(e.path());
