@@ -25,12 +25,6 @@ function(lamina_test_exe name prefix label timeout srcs)
     LAMINA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     LAMINA_BINARY="$<TARGET_FILE:lamina_cli>"
     LAMINA_TEST_TMP="${CMAKE_BINARY_DIR}/test-tmp")
-  # The sanitizer build compiles the tests' own code at -O0, where the modules stay at -O1:
-  # that halves the compile time of a test file, and the tests spend their time in the
-  # modules.
-  if(LAMINA_SANITIZE)
-    target_compile_options(${name} PRIVATE -O0)
-  endif()
   set(props LABELS "${label}")
   # ctest -j starts the dearest tests first (COST), so that the long ones do not run alone
   # at the end of the suite; a fresh clone has no timings of earlier runs to go by.
