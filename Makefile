@@ -7,7 +7,7 @@ LAMINA  := $(BUILD)/lamina
 # labelled fast under it, except the long ones (whole runs, resume, Blender) that the debug
 # test preset in CMakePresets.json names: they run 10-40x slower there, and `make test`
 # runs them already. .ci/run calls it after `make test`. On this 2-core machine the build
-# takes about 12 min and the tests about 6 min. CHECK_TARGETS and CHECK_FILTER (ctest -R/-E)
+# takes about 21 min and the tests about 5 min. CHECK_TARGETS and CHECK_FILTER (ctest -R/-E)
 # narrow it, e.g. make check CHECK_TARGETS=test_mesh CHECK_FILTER="-R '^mesh\.'"
 CHECK_TARGETS ?= all
 CHECK_FILTER  ?=
