@@ -382,37 +382,6 @@ void Simulation::carry_tests_over(std::vector<std::vector<NodeFracture>>& tests,
       stale[l].assign(nn, 1);
       continue;
     }
-    // A cut or a refinement keeps the old nodes in their order and only moves them up (the
-    // nodes it adds come between them): then each test moves in place, from the last node
-    // down, so none is overwritten before it has moved.
-    bool in_place = true;
-    for (std::size_t n = 0, last = 0; n < nn && in_place; ++n) {
-      const int o = kept_[l][n];
-      if (o < 0) continue;
-      const auto ou = static_cast<std::size_t>(o);
-      in_place = ou <= n && (last == 0 || ou >= last);
-      last = ou + 1;
-    }
-    if (in_place) {
-      if (tests[l].size() < nn) {
-        tests[l].resize(nn);
-        stale[l].resize(nn, 1);
-      }
-      for (std::size_t n = nn; n-- > 0;) {
-        const int o = kept_[l][n];
-        if (o < 0 || stale[l][static_cast<std::size_t>(o)]) {
-          tests[l][n] = NodeFracture{};
-          stale[l][n] = 1;
-        } else {
-          if (static_cast<std::size_t>(o) != n)
-            tests[l][n] = std::move(tests[l][static_cast<std::size_t>(o)]);
-          stale[l][n] = 0;
-        }
-      }
-      tests[l].resize(nn);
-      stale[l].resize(nn);
-      continue;
-    }
     std::vector<NodeFracture> carried(nn);
     std::vector<char> again(nn, 1);
     for (std::size_t n = 0; n < nn; ++n) {
