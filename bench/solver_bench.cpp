@@ -104,7 +104,14 @@ void BM_Substep(benchmark::State& st) {
                                                       : "amg");
 }
 
-// 71² and 158² cells: 10 082 and 49 928 triangles.
+// 26², 71² and 158² cells: 1 352 (the size of scenes/default.json), 10 082 and 49 928
+// triangles.
+BENCHMARK(BM_Substep)
+    ->ArgNames({"cells", "threads", "amg"})
+    ->ArgsProduct({{26}, {1, 2}, {1}})
+    ->Iterations(100)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_Substep)
     ->ArgNames({"cells", "threads", "amg"})
     ->ArgsProduct({{71}, {1, 2}, {0, 1, 2}})

@@ -18,11 +18,15 @@ inline std::size_t at(Index i) { return static_cast<std::size_t>(i); }
 
 // Calls body(i) for i in [0, n) in parallel. Every body writes only its own row and reads
 // nothing written in the same loop, so any chunking gives the same bits; the grain is finer
-// than core's kChunk because one Gauss–Seidel colour holds only a few thousand nodes.
+// than core's kChunk because one Gauss–Seidel colour holds only a few thousand nodes. Up to
+// 1 024 rows the loop runs on the calling thread: there a fork-join costs more than it saves
+// (a 1.35 K-triangle substep took 2.45 ms with 2 threads against 2.16 with 1 when loops of
+// 257+ rows went parallel, 2.10 against 2.09 now; 10 K triangles, 2 threads: 23.2 → 22.5).
 template <class Body>
 void for_rows(Index n, const Body& body) {
   constexpr Index kGrain = 256;
-  if (n <= kGrain) {
+  constexpr Index kSerialUpTo = 1024;
+  if (n <= kSerialUpTo) {
     for (Index i = 0; i < n; ++i) body(i);
     return;
   }
