@@ -32,9 +32,10 @@ double distance_from_a_tight_solve(const Scene& scene, int frames) {
   EXPECT_EQ(shipped.rows(), tight.rows());
   if (shipped.rows() != tight.rows()) return 1.0;
   const double d = (shipped - tight).rowwise().norm().maxCoeff();
-  std::printf("%s at tolerance %g: largest node distance from the 1e-9 solve after %d frames: "
-              "%.3g mm\n",
-              scene.name.c_str(), scene.solver.pcg_tolerance, frames, 1e3 * d);
+  std::printf(
+      "%s at tolerance %g: largest node distance from the 1e-9 solve after %d frames: "
+      "%.3g mm\n",
+      scene.name.c_str(), scene.solver.pcg_tolerance, frames, 1e3 * d);
   return d;
 }
 
