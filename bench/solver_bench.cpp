@@ -104,8 +104,8 @@ void BM_Substep(benchmark::State& st) {
                                                       : "amg");
 }
 
-// 26², 71² and 158² cells: 1 352 (the size of scenes/default.json), 10 082 and 49 928
-// triangles.
+// 26², 71² and 158² cells: 1 352 (about the size of scenes/default.json, 1 394), 10 082 and
+// 49 928 triangles.
 BENCHMARK(BM_Substep)
     ->ArgNames({"cells", "threads", "amg"})
     ->ArgsProduct({{26}, {1, 2}, {1}})

@@ -21,7 +21,8 @@ inline std::size_t at(Index i) { return static_cast<std::size_t>(i); }
 // than core's kChunk because one Gauss–Seidel colour holds only a few thousand nodes. Up to
 // 1 024 rows the loop runs on the calling thread: there a fork-join costs more than it saves
 // (a 1.35 K-triangle substep took 2.45 ms with 2 threads against 2.16 with 1 when loops of
-// 257+ rows went parallel, 2.10 against 2.09 now; 10 K triangles, 2 threads: 23.2 → 22.5).
+// 257+ rows went parallel, 2.10 against 2.09 now; 10 K triangles, 2 threads: 23.2 before,
+// 22.3 and 22.7 in two runs after).
 template <class Body>
 void for_rows(Index n, const Body& body) {
   constexpr Index kGrain = 256;
