@@ -357,40 +357,43 @@ std::vector<NodeFracture> Simulation::fracture_tests(int layer, const VertexFans
                         scene_.fracture.criterion);
 }
 
-void Simulation::retest_nodes(int layer, std::vector<char>& stale,
-                              std::vector<NodeFracture>& tests) const {
+NodeFracture Simulation::node_test(int layer, int node) const {
   const auto lu = static_cast<std::size_t>(layer);
-  const LayerTopology& topo = layers_[lu];
   const LayerFractureFields& fields = fracture_fields_[lu];
-  const double thickness = model_.materials[lu].elastic.thickness;
-  for (int n = 0; n < topo.num_nodes(); ++n) {
+  const Mat2 sep =
+      node_separation_tensor(mesh_, layers_[lu], *fans_, model_, state_.x, layer,
+                             fields.transform, model_.materials[lu].elastic.thickness, node);
+  return evaluate_node(mesh_, layers_[lu], *fans_, layer, sep, fields.toughness,
+                       scene_.fracture.criterion, node);
+}
+
+void Simulation::retest_nodes(int layer, std::vector<char>& stale,
+                              std::vector<double>& ratios) const {
+  for (int n = 0; n < layers_[static_cast<std::size_t>(layer)].num_nodes(); ++n) {
     if (!stale[static_cast<std::size_t>(n)]) continue;
-    const Mat2 sep = node_separation_tensor(mesh_, topo, *fans_, model_, state_.x, layer,
-                                            fields.transform, thickness, n);
-    tests[static_cast<std::size_t>(n)] = evaluate_node(
-        mesh_, topo, *fans_, layer, sep, fields.toughness, scene_.fracture.criterion, n);
+    ratios[static_cast<std::size_t>(n)] = node_test(layer, n).ratio;
     stale[static_cast<std::size_t>(n)] = 0;
   }
 }
 
-void Simulation::carry_tests_over(std::vector<std::vector<NodeFracture>>& tests,
+void Simulation::carry_tests_over(std::vector<std::vector<double>>& ratios,
                                   std::vector<std::vector<char>>& stale) const {
   for (std::size_t l = 0; l < layers_.size(); ++l) {
     const auto nn = static_cast<std::size_t>(layers_[l].num_nodes());
     if (kept_.empty()) {  // the sheet was built again: every node is tested again
-      tests[l].assign(nn, NodeFracture{});
+      ratios[l].assign(nn, 0.0);
       stale[l].assign(nn, 1);
       continue;
     }
-    std::vector<NodeFracture> carried(nn);
+    std::vector<double> carried(nn, 0.0);
     std::vector<char> again(nn, 1);
     for (std::size_t n = 0; n < nn; ++n) {
       const int o = kept_[l][n];
       if (o < 0 || stale[l][static_cast<std::size_t>(o)]) continue;
-      carried[n] = std::move(tests[l][static_cast<std::size_t>(o)]);
+      carried[n] = ratios[l][static_cast<std::size_t>(o)];
       again[n] = 0;
     }
-    tests[l] = std::move(carried);
+    ratios[l] = std::move(carried);
     stale[l] = std::move(again);
   }
 }
@@ -470,38 +473,45 @@ void Simulation::fracture(FrameStats& stats) {
   std::set<std::pair<int, std::int64_t>> refused;
   const int num_layers = static_cast<int>(layers_.size());
   bool changed = false;  // the sheet was rebuilt (also by a cut that separated nothing)
-  // Every node's test, kept from one cut to the next: after a cut only the nodes at the
+  // Every node's ratio, kept from one cut to the next: after a cut only the nodes at the
   // vertices it touched and those beside the nodes relaxation moved are tested again
-  // (`stale`); the others would give the same test bit for bit.
-  std::vector<std::vector<NodeFracture>> tests(static_cast<std::size_t>(num_layers));
+  // (`stale`); the others would give the same test bit for bit. Only the ratios are kept
+  // (a whole test is 21 times the size, and a cut carries them all over to the new
+  // numbering); the node that cuts is tested again whole.
+  std::vector<std::vector<double>> ratios(static_cast<std::size_t>(num_layers));
   std::vector<std::vector<char>> stale(static_cast<std::size_t>(num_layers));
   auto t_step = Clock::now();
   for (int l = 0; l < num_layers; ++l) {
-    tests[static_cast<std::size_t>(l)] = fracture_tests(l, *fans_);
-    stale[static_cast<std::size_t>(l)].assign(tests[static_cast<std::size_t>(l)].size(), 0);
+    const auto lu = static_cast<std::size_t>(l);
+    for (const NodeFracture& nf : fracture_tests(l, *fans_)) ratios[lu].push_back(nf.ratio);
+    stale[lu].assign(ratios[lu].size(), 0);
   }
   stats.tests_ms += ms_since(t_step);
   while (stats.new_cuts < fo.max_cuts_per_frame) {
     // The strongest node over threshold, over all layers.
     int best_layer = -1, best_node = -1;
-    NodeFracture best;
+    double best_ratio = 0.0;
     t_step = Clock::now();
     for (int l = 0; l < num_layers; ++l)
-      retest_nodes(l, stale[static_cast<std::size_t>(l)], tests[static_cast<std::size_t>(l)]);
-    stats.tests_ms += ms_since(t_step);
+      retest_nodes(l, stale[static_cast<std::size_t>(l)], ratios[static_cast<std::size_t>(l)]);
     for (int l = 0; l < num_layers; ++l) {
       const auto lu = static_cast<std::size_t>(l);
       for (int n = 0; n < layers_[lu].num_nodes(); ++n) {
-        const NodeFracture& nf = tests[lu][static_cast<std::size_t>(n)];
-        if (!(nf.ratio > 1.0) || !(nf.ratio > best.ratio)) continue;
+        const double r = ratios[lu][static_cast<std::size_t>(n)];
+        if (!(r > 1.0) || !(r > best_ratio)) continue;
         const int v = layers_[lu].node_vertex[static_cast<std::size_t>(n)];
         if (refused.count({l, mesh_.vertex_id[static_cast<std::size_t>(v)]})) continue;
-        best = nf;
+        best_ratio = r;
         best_layer = l;
         best_node = n;
       }
     }
-    if (best_layer < 0) break;
+    if (best_layer < 0) {
+      stats.tests_ms += ms_since(t_step);
+      break;
+    }
+    const NodeFracture best = node_test(best_layer, best_node);
+    stats.tests_ms += ms_since(t_step);
 
     // Its crack: the used halves of the line through it, each long enough not to snap back
     // onto the node and far enough from every constraint at the vertex (no back-cracking).
@@ -534,7 +544,7 @@ void Simulation::fracture(FrameStats& stats) {
     t_step = Clock::now();
     const std::vector<std::int64_t> ids = change_topology(ops);
     changed = true;
-    carry_tests_over(tests, stale);
+    carry_tests_over(ratios, stale);
     stats.topology_ms += ms_since(t_step);
     if (layers_[layer_index].num_nodes() == nodes_before) {
       refused.insert({best_layer, vertex_id});

@@ -104,11 +104,15 @@ class Simulation {
   /// The fracture test of every node of `layer` in the current state (separation tensors
   /// from its stress, its fields and its criterion); `fans` is of mesh_.
   std::vector<NodeFracture> fracture_tests(int layer, const VertexFans& fans) const;
-  /// Tests again the nodes of `layer` flagged in `stale` (clearing the flags).
-  void retest_nodes(int layer, std::vector<char>& stale, std::vector<NodeFracture>& tests) const;
-  /// After a topology change: the tests of the nodes that continue (kept_) move to their new
+  /// The fracture test of node `node` of `layer` alone: bit for bit its entry in
+  /// fracture_tests.
+  NodeFracture node_test(int layer, int node) const;
+  /// Tests again the nodes of `layer` flagged in `stale` (clearing the flags) and keeps their
+  /// ratios.
+  void retest_nodes(int layer, std::vector<char>& stale, std::vector<double>& ratios) const;
+  /// After a topology change: the ratios of the nodes that continue (kept_) move to their new
   /// numbers; the others, and the ones still stale, are flagged to be tested again.
-  void carry_tests_over(std::vector<std::vector<NodeFracture>>& tests,
+  void carry_tests_over(std::vector<std::vector<double>>& ratios,
                         std::vector<std::vector<char>>& stale) const;
   void restore(const CheckpointData& c);
   /// Node n's world position at t = 0 (its layer offset along the sheet normal included).
