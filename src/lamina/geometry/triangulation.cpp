@@ -430,10 +430,14 @@ struct Triangulation::Impl {
     const double len2 = PQ.squaredNorm();
     VertexHandle best;
     double best_d2 = snap * snap;
+    // A vertex outside the segment's box grown by 2·snap is more than snap from it even
+    // after rounding: it is passed over before any arithmetic.
+    const Vec2 lo = P.cwiseMin(Q).array() - 2.0 * snap, hi = P.cwiseMax(Q).array() + 2.0 * snap;
     for (auto it = cdt.finite_vertices_begin(); it != cdt.finite_vertices_end(); ++it) {
       const VertexHandle v = it;
-      if (std::find(path.begin(), path.end(), v) != path.end()) continue;
       const Vec2 V = to_vec(v->point());
+      if (V.x() < lo.x() || V.x() > hi.x() || V.y() < lo.y() || V.y() > hi.y()) continue;
+      if (std::find(path.begin(), path.end(), v) != path.end()) continue;
       const double t = (V - P).dot(PQ) / len2;
       if (!(t > 0.0 && t < 1.0)) continue;
       const double d2 = (V - (P + t * PQ)).squaredNorm();
@@ -473,9 +477,17 @@ struct Triangulation::Impl {
 
     // Collect proper crossings with existing constrained sub-edges.
     std::vector<Crossing> crossings;
+    // Two segments that cross properly have overlapping boxes: a sub-edge whose box lies
+    // apart (compared exactly, on the stored coordinates) is passed over before the
+    // predicates.
+    const double lx = std::min(pa.x(), pb.x()), hx = std::max(pa.x(), pb.x());
+    const double ly = std::min(pa.y(), pb.y()), hy = std::max(pa.y(), pb.y());
     for (auto it = cdt.subconstraints_begin(); it != cdt.subconstraints_end(); ++it) {
       const VertexHandle c = it->first.first, d = it->first.second;
       const Point &pc = c->point(), &pd = d->point();
+      if (std::max(pc.x(), pd.x()) < lx || std::min(pc.x(), pd.x()) > hx ||
+          std::max(pc.y(), pd.y()) < ly || std::min(pc.y(), pd.y()) > hy)
+        continue;
       const auto oc = CGAL::orientation(pa, pb, pc), od = CGAL::orientation(pa, pb, pd);
       const auto oa = CGAL::orientation(pc, pd, pa), ob = CGAL::orientation(pc, pd, pb);
       if (oc == CGAL::COLLINEAR || od == CGAL::COLLINEAR || oc == od) continue;

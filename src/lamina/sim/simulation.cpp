@@ -343,8 +343,18 @@ void Simulation::carry_state_over() {
   state_.v = std::move(moved.v);
   for (std::size_t k = 0; k < model_.springs.size(); ++k)
     model_.springs[k].alive = moved.spring_alive[k] != 0;
+  if (kept_.empty()) {
+    resolve_handles();
+  } else {
+    std::vector<int> old_global(static_cast<std::size_t>(model_.num_nodes()), -1);
+    for (std::size_t l = 0; l < kept_.size(); ++l)
+      for (std::size_t n = 0; n < kept_[l].size(); ++n)
+        if (kept_[l][n] >= 0)
+          old_global[static_cast<std::size_t>(model_.node_offset[l]) + n] =
+              old_model.node_offset[l] + kept_[l][n];
+    resolve_handles(&old_global);
+  }
   spare_model_ = std::move(old_model);  // its storage, for the next change
-  resolve_handles();
 }
 
 std::vector<NodeFracture> Simulation::fracture_tests(int layer, const VertexFans& fans) const {
@@ -620,30 +630,52 @@ void Simulation::fracture(FrameStats& stats) {
   check_finite("fracture");
 }
 
-void Simulation::resolve_handles() {
+void Simulation::resolve_handles(const std::vector<int>* old_global) {
   const int N = model_.num_nodes();
+  // A node that continues a node of the sheet before a local change (old_global) has that
+  // node's material point and layer, so the same handle and rest position: they are copied.
+  const std::vector<int> old_handle = std::move(node_handle_);
+  std::vector<std::vector<int>> old_row;  // per old handle, each old node's row in it
+  std::vector<Points3> old_rest;
+  if (old_global != nullptr) {
+    for (HandleState& hs : handles_) {
+      old_row.emplace_back(old_handle.size(), -1);
+      for (std::size_t i = 0; i < hs.nodes.size(); ++i)
+        old_row.back()[static_cast<std::size_t>(hs.nodes[i])] = static_cast<int>(i);
+      old_rest.push_back(std::move(hs.rest));
+    }
+  }
   pinned_.assign(static_cast<std::size_t>(N), 0);
   node_handle_.assign(static_cast<std::size_t>(N), -1);
   handles_.clear();
   for (std::size_t h = 0; h < scene_.handles.size(); ++h) {
     const Handle& spec = scene_.handles[h];
     HandleState hs;
+    std::vector<int> copied_from;  // per node held, its row in the old handle or −1
     for (int n = 0; n < N; ++n) {
-      const int layer = model_.node_layer[static_cast<std::size_t>(n)];
-      if (!spec.layers.empty() &&
-          std::find(spec.layers.begin(), spec.layers.end(), layer) == spec.layers.end())
-        continue;
       // A node held by an earlier handle stays with it.
       if (node_handle_[static_cast<std::size_t>(n)] >= 0) continue;
-      if (!spec.region.contains(mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(n)])))
-        continue;
+      const int o = old_global != nullptr ? (*old_global)[static_cast<std::size_t>(n)] : -1;
+      if (o >= 0) {
+        if (old_handle[static_cast<std::size_t>(o)] != static_cast<int>(h)) continue;
+      } else {
+        const int layer = model_.node_layer[static_cast<std::size_t>(n)];
+        if (!spec.layers.empty() &&
+            std::find(spec.layers.begin(), spec.layers.end(), layer) == spec.layers.end())
+          continue;
+        if (!spec.region.contains(mesh_.X.row(model_.node_vertex[static_cast<std::size_t>(n)])))
+          continue;
+      }
       hs.nodes.push_back(n);
+      copied_from.push_back(o >= 0 ? old_row[h][static_cast<std::size_t>(o)] : -1);
       node_handle_[static_cast<std::size_t>(n)] = static_cast<int>(h);
       pinned_[static_cast<std::size_t>(n)] = 1;
     }
     hs.rest.resize(static_cast<Eigen::Index>(hs.nodes.size()), 3);
     for (std::size_t i = 0; i < hs.nodes.size(); ++i)
-      hs.rest.row(static_cast<Eigen::Index>(i)) = rest_position(hs.nodes[i]).transpose();
+      hs.rest.row(static_cast<Eigen::Index>(i)) =
+          copied_from[i] >= 0 ? Vec3(old_rest[h].row(copied_from[i]))
+                              : rest_position(hs.nodes[i]).transpose();
     // The default pivot: the region's centre on the top layer at t = 0.
     const Vec2 c = spec.region.kind == Region::Kind::Box
                        ? Vec2(0.5 * (spec.region.box[0] + spec.region.box[1]))

@@ -117,7 +117,10 @@ class Simulation {
   void restore(const CheckpointData& c);
   /// Node n's world position at t = 0 (its layer offset along the sheet normal included).
   Vec3 rest_position(int node) const;
-  void resolve_handles();
+  /// Which nodes each handle holds, and their rest positions. After a local change,
+  /// `old_global` gives per node the node of the sheet before it continues (−1 for a new
+  /// one): those keep their handle and rest position, and only the others are looked up.
+  void resolve_handles(const std::vector<int>* old_global = nullptr);
   void substep(double t0, double dt, FrameStats& stats);
   RigidPose obstacle_pose(std::size_t k, double t) const;
   void check_finite(const char* stage) const;
