@@ -1,8 +1,10 @@
 // scenes/foil_tear.json for 60 frames with 2 threads: ms per frame by stage (medians over the
 // frames), cuts, and ms per cut: the fracture stage of the frames that cut over their cuts,
-// and the cut loop alone (median over those frames of its time per cut), without what
-// follows it once per frame (solver rebuild, strain limiting, contact; its median is
-// after_cuts_ms_median). Prints counters; never fails on time.
+// and the cut loop alone (cuts and relaxation: its time summed over the frames that cut, over
+// their cuts; and the median over those frames of its time per cut), without what follows it
+// once per frame (solver rebuild, strain limiting, contact; its median is
+// after_cuts_ms_median). first_test_ms_median is the loop on the frames that did not cut: the
+// test of every node that each frame starts with. Prints counters; never fails on time.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -30,15 +32,18 @@ void BM_FoilTear(benchmark::State& st) {
     Simulation sim(scene);
     const int triangles_start = sim.mesh().num_faces();
     std::vector<double> wall, dynamics, fracture, loop_per_cut, after_cuts;
-    double cut_ms = 0.0;
+    std::vector<double> first_test;  // frames that did not cut: the loop is the first test
+    double cut_ms = 0.0, loop_ms = 0.0;
     int cuts = 0;
     for (int f = 0; f < frames; ++f) {
       const FrameStats s = sim.advance_frame();
       wall.push_back(s.wall_ms);
       dynamics.push_back(s.dynamics_ms);
       fracture.push_back(s.fracture_ms);
+      if (s.new_cuts == 0 && s.cut_loop_ms > 0.0) first_test.push_back(s.cut_loop_ms);
       if (s.new_cuts > 0) {
         cut_ms += s.fracture_ms;
+        loop_ms += s.cut_loop_ms;
         cuts += s.new_cuts;
         loop_per_cut.push_back(s.cut_loop_ms / s.new_cuts);
         after_cuts.push_back(s.after_cuts_ms);
@@ -57,7 +62,10 @@ void BM_FoilTear(benchmark::State& st) {
     st.counters["fracture_share"] = total > 0 ? frac / total : 0.0;
     st.counters["cuts"] = cuts;
     st.counters["ms_per_cut"] = cuts > 0 ? cut_ms / cuts : 0.0;
+    // The cut loop's time over the run divided by its cuts: the ms per cut.
+    st.counters["cut_loop_ms_per_cut"] = cuts > 0 ? loop_ms / cuts : 0.0;
     st.counters["cut_loop_ms_per_cut_median"] = loop_per_cut.empty() ? 0.0 : median(loop_per_cut);
+    st.counters["first_test_ms_median"] = first_test.empty() ? 0.0 : median(first_test);
     st.counters["after_cuts_ms_median"] = after_cuts.empty() ? 0.0 : median(after_cuts);
   }
 }

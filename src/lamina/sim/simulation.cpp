@@ -371,8 +371,8 @@ NodeFracture Simulation::node_test(int layer, int node) const {
   const auto lu = static_cast<std::size_t>(layer);
   const LayerFractureFields& fields = fracture_fields_[lu];
   const Mat2 sep =
-      node_separation_tensor(mesh_, layers_[lu], *fans_, model_, state_.x, layer,
-                             fields.transform, model_.materials[lu].elastic.thickness, node);
+      node_separation_tensor(mesh_, layers_[lu], *fans_, model_, state_.x, layer, fields.transform,
+                             model_.materials[lu].elastic.thickness, node);
   return evaluate_node(mesh_, layers_[lu], *fans_, layer, sep, fields.toughness,
                        scene_.fracture.criterion, node);
 }
@@ -673,9 +673,9 @@ void Simulation::resolve_handles(const std::vector<int>* old_global) {
     }
     hs.rest.resize(static_cast<Eigen::Index>(hs.nodes.size()), 3);
     for (std::size_t i = 0; i < hs.nodes.size(); ++i)
-      hs.rest.row(static_cast<Eigen::Index>(i)) =
-          copied_from[i] >= 0 ? Vec3(old_rest[h].row(copied_from[i]))
-                              : rest_position(hs.nodes[i]).transpose();
+      hs.rest.row(static_cast<Eigen::Index>(i)) = copied_from[i] >= 0
+                                                      ? Vec3(old_rest[h].row(copied_from[i]))
+                                                      : rest_position(hs.nodes[i]).transpose();
     // The default pivot: the region's centre on the top layer at t = 0.
     const Vec2 c = spec.region.kind == Region::Kind::Box
                        ? Vec2(0.5 * (spec.region.box[0] + spec.region.box[1]))
