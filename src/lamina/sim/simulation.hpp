@@ -66,6 +66,8 @@ class Simulation {
   const SheetModel& model() const { return model_; }
   const SheetState& state() const { return state_; }
   const std::vector<ObstacleState>& obstacles() const { return obstacles_; }
+  /// Per handle of the scene, the nodes it holds and their rest positions.
+  const std::vector<HandleState>& handles() const { return handles_; }
   int frame() const { return frame_; }
   double time() const { return time_; }
 
