@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <optional>
 
@@ -254,6 +255,64 @@ TEST(LocalUpdate, EqualsBuildingFromScratchAfterEveryCutAndRefinement) {
   EXPECT_LE(median, 40) << "of " << vertices << " vertices";
   EXPECT_GT(vertices, 2000);
   EXPECT_GE(median, 3);
+}
+
+// What the cut loop keeps of each node's test (screened_ratio): the ratio, to the bit,
+// wherever it reaches the floor; elsewhere a value below the floor and never below the ratio.
+// Under "force" every ratio is exact. The floor is the median of the positive ratios, and the
+// square has 40 cuts (vertices with constraints, whose ratios are never bounded), so that
+// every kind of node occurs.
+TEST(LocalUpdate, ScreenedRatiosAreExactFromTheFloorUpAndBoundsBelowIt) {
+  const Scene scene = two_layer_scene();
+  const Textures tex = textures(scene);
+  test::CutSquare square(3, test::DrawOrder::XFirst);
+  for (int k = 0; k < 40; ++k) square.cut();
+  Sheet sheet;
+  sheet.mesh = square.t.extract();
+  build_all(scene, tex, sheet);
+  deform(sheet);
+  int below = 0, bounded = 0;  // under "traction": free nodes well below the floor, bounded
+  for (int l = 0; l < 2; ++l) {
+    const auto lu = static_cast<std::size_t>(l);
+    const std::vector<Mat2> sep =
+        separation_tensors(sheet.mesh, sheet.layers[lu], layer_stress(sheet.model, sheet.x, l),
+                           sheet.fields[lu].transform, sheet.model.materials[lu].elastic.thickness);
+    for (const auto criterion :
+         {FractureOptions::Criterion::Traction, FractureOptions::Criterion::Force}) {
+      const std::vector<NodeFracture> tests = evaluate_nodes(
+          sheet.mesh, sheet.layers[lu], *sheet.fans, l, sep, sheet.fields[lu].toughness, criterion);
+      std::vector<double> positive;
+      for (const NodeFracture& t : tests)
+        if (t.ratio > 0.0) positive.push_back(t.ratio);
+      ASSERT_GT(positive.size(), tests.size() / 2);
+      std::nth_element(positive.begin(), positive.begin() + positive.size() / 2, positive.end());
+      const double floor = positive[positive.size() / 2];
+      const std::vector<double> screened =
+          screened_ratios(sheet.mesh, sheet.layers[lu], *sheet.fans, l, sep,
+                          sheet.fields[lu].toughness, criterion, floor);
+      ASSERT_EQ(screened.size(), tests.size());
+      for (std::size_t n = 0; n < tests.size(); ++n) {
+        const double r = tests[n].ratio, got = screened[n];
+        if (r >= floor || criterion == FractureOptions::Criterion::Force) {
+          ASSERT_TRUE(same_bits(&got, &r, 1)) << "node " << n << ": " << got << " vs " << r;
+        } else {
+          ASSERT_LT(got, floor) << "node " << n;
+          ASSERT_GE(got, r * (1.0 - 1e-12)) << "node " << n;
+        }
+        // A free node at under half the floor: the bound is within 2× of the ratio unless
+        // its ring is badly shaped, so it should nearly always be bounded.
+        const int v = sheet.layers[lu].node_vertex[n];
+        if (criterion == FractureOptions::Criterion::Traction && r > 0.0 && r < 0.5 * floor &&
+            sheet.fans->constraints(l, v).empty()) {
+          ++below;
+          if (!same_bits(&got, &r, 1)) ++bounded;
+        }
+      }
+    }
+  }
+  std::printf("%d of %d free nodes under half the floor bounded\n", bounded, below);
+  EXPECT_GT(below, 500);
+  EXPECT_GE(bounded, 0.9 * below);  // 701 of 737 when written
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "lamina/fracture/fracture_criterion.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "lamina/core/parallel.hpp"
 #include "lamina/fracture/separation_tensor.hpp"
@@ -127,6 +129,49 @@ std::vector<NodeFracture> evaluate_nodes(const MaterialMesh& mesh, const LayerTo
     out[static_cast<std::size_t>(n)] =
         evaluate_node(mesh, topo, fans, layer, separation[static_cast<std::size_t>(n)],
                       face_toughness, criterion, static_cast<int>(n));
+  });
+  return out;
+}
+
+double screened_ratio(const MaterialMesh& mesh, const LayerTopology& topo, const VertexFans& fans,
+                      int layer, const Mat2& separation, const std::vector<double>& face_toughness,
+                      FractureOptions::Criterion criterion, int node, double floor) {
+  const Principal p = largest_eigen(separation);
+  if (!(p.value > 0.0)) return 0.0;
+  const double toughness = node_toughness(mesh, topo, fans, face_toughness, node);
+  // "force" compares λ with the toughness alone, as evaluate_node does.
+  if (criterion == FractureOptions::Criterion::Force)
+    return toughness > 0.0 ? p.value / toughness : 0.0;
+  // A vertex with no constraint in the layer has one node and the whole ring of faces, and
+  // its crack runs both ways (share 1). The ring holds the disc of radius r around the vertex,
+  // r the least distance from the vertex to an outer side's line, so its extent along any
+  // direction is at least 2r and ℓ ≥ r: λ/(toughness·r) bounds the ratio from above.
+  const int v = topo.node_vertex[static_cast<std::size_t>(node)];
+  if (fans.constraints(layer, v).empty() && toughness > 0.0) {
+    double r = std::numeric_limits<double>::infinity();
+    for (const int* f = fans.faces_begin(v); f != fans.faces_end(v); ++f) {
+      const int k = mesh.corner_of(*f, v);
+      const Vec2 a = Vec2(mesh.X.row(mesh.F(*f, (k + 1) % 3))) - Vec2(mesh.X.row(v));
+      const Vec2 b = Vec2(mesh.X.row(mesh.F(*f, (k + 2) % 3))) - Vec2(mesh.X.row(v));
+      r = std::min(r, std::abs(a.x() * b.y() - a.y() * b.x()) / (b - a).norm());
+    }
+    const double bound = p.value / (toughness * r);
+    // The margin covers the rounding of ℓ and r, some 1e-15 of them.
+    if (r > 0.0 && bound < floor * (1.0 - 1e-9)) return bound;
+  }
+  return evaluate_node(mesh, topo, fans, layer, separation, face_toughness, criterion, node).ratio;
+}
+
+std::vector<double> screened_ratios(const MaterialMesh& mesh, const LayerTopology& topo,
+                                    const VertexFans& fans, int layer,
+                                    const std::vector<Mat2>& separation,
+                                    const std::vector<double>& face_toughness,
+                                    FractureOptions::Criterion criterion, double floor) {
+  std::vector<double> out(static_cast<std::size_t>(topo.num_nodes()));
+  parallel_for(topo.num_nodes(), [&](std::ptrdiff_t n) {
+    out[static_cast<std::size_t>(n)] =
+        screened_ratio(mesh, topo, fans, layer, separation[static_cast<std::size_t>(n)],
+                       face_toughness, criterion, static_cast<int>(n), floor);
   });
   return out;
 }

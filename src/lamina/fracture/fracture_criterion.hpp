@@ -76,4 +76,20 @@ std::vector<NodeFracture> evaluate_nodes(const MaterialMesh& mesh, const LayerTo
                                          const std::vector<double>& face_toughness,
                                          FractureOptions::Criterion criterion);
 
+/// Node `node`'s ratio where it may reach `floor`: evaluate_node's ratio, bit for bit, when
+/// that is at least `floor`. Below, it may instead return an upper bound of the ratio that
+/// is itself below `floor`, found without the crack path: for a vertex with no constraint in
+/// the layer, λ over the toughness times the least distance from the vertex to its ring. The
+/// cut loop, which needs exact ratios only above 1, skips most crack paths so.
+double screened_ratio(const MaterialMesh& mesh, const LayerTopology& topo, const VertexFans& fans,
+                      int layer, const Mat2& separation, const std::vector<double>& face_toughness,
+                      FractureOptions::Criterion criterion, int node, double floor);
+
+/// screened_ratio of every node of the layer, in parallel.
+std::vector<double> screened_ratios(const MaterialMesh& mesh, const LayerTopology& topo,
+                                    const VertexFans& fans, int layer,
+                                    const std::vector<Mat2>& separation,
+                                    const std::vector<double>& face_toughness,
+                                    FractureOptions::Criterion criterion, double floor);
+
 }  // namespace lamina

@@ -377,11 +377,28 @@ NodeFracture Simulation::node_test(int layer, int node) const {
                        scene_.fracture.criterion, node);
 }
 
+std::vector<double> Simulation::cut_ratios(int layer) const {
+  const auto lu = static_cast<std::size_t>(layer);
+  const Points3 stress = layer_stress(model_, state_.x, layer);
+  const std::vector<Mat2> sep =
+      separation_tensors(mesh_, layers_[lu], *fans_, stress, fracture_fields_[lu].transform,
+                         model_.materials[lu].elastic.thickness);
+  return screened_ratios(mesh_, layers_[lu], *fans_, layer, sep, fracture_fields_[lu].toughness,
+                         scene_.fracture.criterion, 1.0);
+}
+
 void Simulation::retest_nodes(int layer, std::vector<char>& stale,
                               std::vector<double>& ratios) const {
-  for (int n = 0; n < layers_[static_cast<std::size_t>(layer)].num_nodes(); ++n) {
+  const auto lu = static_cast<std::size_t>(layer);
+  const LayerFractureFields& fields = fracture_fields_[lu];
+  for (int n = 0; n < layers_[lu].num_nodes(); ++n) {
     if (!stale[static_cast<std::size_t>(n)]) continue;
-    ratios[static_cast<std::size_t>(n)] = node_test(layer, n).ratio;
+    const Mat2 sep =
+        node_separation_tensor(mesh_, layers_[lu], *fans_, model_, state_.x, layer,
+                               fields.transform, model_.materials[lu].elastic.thickness, n);
+    ratios[static_cast<std::size_t>(n)] =
+        screened_ratio(mesh_, layers_[lu], *fans_, layer, sep, fields.toughness,
+                       scene_.fracture.criterion, n, 1.0);
     stale[static_cast<std::size_t>(n)] = 0;
   }
 }
@@ -487,13 +504,14 @@ void Simulation::fracture(FrameStats& stats) {
   // vertices it touched and those beside the nodes relaxation moved are tested again
   // (`stale`); the others would give the same test bit for bit. Only the ratios are kept
   // (a whole test is 21 times the size, and a cut carries them all over to the new
-  // numbering); the node that cuts is tested again whole.
+  // numbering), exact where they reach 1 and otherwise perhaps a bound below 1
+  // (screened_ratio); the node that cuts is tested again whole.
   std::vector<std::vector<double>> ratios(static_cast<std::size_t>(num_layers));
   std::vector<std::vector<char>> stale(static_cast<std::size_t>(num_layers));
   auto t_step = Clock::now();
   for (int l = 0; l < num_layers; ++l) {
     const auto lu = static_cast<std::size_t>(l);
-    for (const NodeFracture& nf : fracture_tests(l, *fans_)) ratios[lu].push_back(nf.ratio);
+    ratios[lu] = cut_ratios(l);
     stale[lu].assign(ratios[lu].size(), 0);
   }
   stats.tests_ms += ms_since(t_step);

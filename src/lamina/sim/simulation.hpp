@@ -109,8 +109,11 @@ class Simulation {
   /// The fracture test of node `node` of `layer` alone: bit for bit its entry in
   /// fracture_tests.
   NodeFracture node_test(int layer, int node) const;
+  /// What the cut loop keeps of every node's test of `layer`: its ratio where it reaches 1,
+  /// a bound below 1 where that shows it does not (screened_ratio).
+  std::vector<double> cut_ratios(int layer) const;
   /// Tests again the nodes of `layer` flagged in `stale` (clearing the flags) and keeps their
-  /// ratios.
+  /// ratios as cut_ratios does.
   void retest_nodes(int layer, std::vector<char>& stale, std::vector<double>& ratios) const;
   /// After a topology change: the ratios of the nodes that continue (kept_) move to their new
   /// numbers; the others, and the ones still stale, are flagged to be tested again.
