@@ -357,48 +357,45 @@ void Simulation::carry_state_over() {
   spare_model_ = std::move(old_model);  // its storage, for the next change
 }
 
-std::vector<NodeFracture> Simulation::fracture_tests(int layer, const VertexFans& fans) const {
+std::vector<Mat2> Simulation::separations(int layer) const {
   const auto lu = static_cast<std::size_t>(layer);
-  const Points3 stress = layer_stress(model_, state_.x, layer);
-  const std::vector<Mat2> sep =
-      separation_tensors(mesh_, layers_[lu], fans, stress, fracture_fields_[lu].transform,
-                         model_.materials[lu].elastic.thickness);
-  return evaluate_nodes(mesh_, layers_[lu], fans, layer, sep, fracture_fields_[lu].toughness,
-                        scene_.fracture.criterion);
+  return separation_tensors(mesh_, layers_[lu], *fans_, layer_stress(model_, state_.x, layer),
+                            fracture_fields_[lu].transform, model_.materials[lu].elastic.thickness);
+}
+
+Mat2 Simulation::node_separation(int layer, int node) const {
+  const auto lu = static_cast<std::size_t>(layer);
+  return node_separation_tensor(mesh_, layers_[lu], *fans_, model_, state_.x, layer,
+                                fracture_fields_[lu].transform,
+                                model_.materials[lu].elastic.thickness, node);
+}
+
+std::vector<NodeFracture> Simulation::fracture_tests(int layer) const {
+  const auto lu = static_cast<std::size_t>(layer);
+  return evaluate_nodes(mesh_, layers_[lu], *fans_, layer, separations(layer),
+                        fracture_fields_[lu].toughness, scene_.fracture.criterion);
 }
 
 NodeFracture Simulation::node_test(int layer, int node) const {
   const auto lu = static_cast<std::size_t>(layer);
-  const LayerFractureFields& fields = fracture_fields_[lu];
-  const Mat2 sep =
-      node_separation_tensor(mesh_, layers_[lu], *fans_, model_, state_.x, layer, fields.transform,
-                             model_.materials[lu].elastic.thickness, node);
-  return evaluate_node(mesh_, layers_[lu], *fans_, layer, sep, fields.toughness,
-                       scene_.fracture.criterion, node);
+  return evaluate_node(mesh_, layers_[lu], *fans_, layer, node_separation(layer, node),
+                       fracture_fields_[lu].toughness, scene_.fracture.criterion, node);
 }
 
 std::vector<double> Simulation::cut_ratios(int layer) const {
   const auto lu = static_cast<std::size_t>(layer);
-  const Points3 stress = layer_stress(model_, state_.x, layer);
-  const std::vector<Mat2> sep =
-      separation_tensors(mesh_, layers_[lu], *fans_, stress, fracture_fields_[lu].transform,
-                         model_.materials[lu].elastic.thickness);
-  return screened_ratios(mesh_, layers_[lu], *fans_, layer, sep, fracture_fields_[lu].toughness,
-                         scene_.fracture.criterion, 1.0);
+  return screened_ratios(mesh_, layers_[lu], *fans_, layer, separations(layer),
+                         fracture_fields_[lu].toughness, scene_.fracture.criterion, 1.0);
 }
 
 void Simulation::retest_nodes(int layer, std::vector<char>& stale,
                               std::vector<double>& ratios) const {
   const auto lu = static_cast<std::size_t>(layer);
-  const LayerFractureFields& fields = fracture_fields_[lu];
   for (int n = 0; n < layers_[lu].num_nodes(); ++n) {
     if (!stale[static_cast<std::size_t>(n)]) continue;
-    const Mat2 sep =
-        node_separation_tensor(mesh_, layers_[lu], *fans_, model_, state_.x, layer,
-                               fields.transform, model_.materials[lu].elastic.thickness, n);
     ratios[static_cast<std::size_t>(n)] =
-        screened_ratio(mesh_, layers_[lu], *fans_, layer, sep, fields.toughness,
-                       scene_.fracture.criterion, n, 1.0);
+        screened_ratio(mesh_, layers_[lu], *fans_, layer, node_separation(layer, n),
+                       fracture_fields_[lu].toughness, scene_.fracture.criterion, n, 1.0);
     stale[static_cast<std::size_t>(n)] = 0;
   }
 }
@@ -436,7 +433,7 @@ void Simulation::remesh(FrameStats& stats) {
   const VertexFans& fans = *fans_;
   for (int l = 0; l < num_layers; ++l) {
     const auto lu = static_cast<std::size_t>(l);
-    const std::vector<NodeFracture> tests = fracture_tests(l, fans);
+    const std::vector<NodeFracture> tests = fracture_tests(l);
     const std::vector<char> tips = crack_tips(mesh_, l);
     add_refinement_seeds(mesh_, layers_[lu], tests, tips, mo, kAheadEdges * mo.max_edge, seeds);
     if (mo.coarsen)
@@ -653,13 +650,13 @@ void Simulation::resolve_handles(const std::vector<int>* old_global) {
   // A node that continues a node of the sheet before a local change (old_global) has that
   // node's material point and layer, so the same handle and rest position: they are copied.
   const std::vector<int> old_handle = std::move(node_handle_);
-  std::vector<std::vector<int>> old_row;  // per old handle, each old node's row in it
+  std::vector<int> old_row;  // each old held node's row in its handle (a node has one)
   std::vector<Points3> old_rest;
   if (old_global != nullptr) {
+    old_row.assign(old_handle.size(), -1);
     for (HandleState& hs : handles_) {
-      old_row.emplace_back(old_handle.size(), -1);
       for (std::size_t i = 0; i < hs.nodes.size(); ++i)
-        old_row.back()[static_cast<std::size_t>(hs.nodes[i])] = static_cast<int>(i);
+        old_row[static_cast<std::size_t>(hs.nodes[i])] = static_cast<int>(i);
       old_rest.push_back(std::move(hs.rest));
     }
   }
@@ -685,7 +682,7 @@ void Simulation::resolve_handles(const std::vector<int>* old_global) {
           continue;
       }
       hs.nodes.push_back(n);
-      copied_from.push_back(o >= 0 ? old_row[h][static_cast<std::size_t>(o)] : -1);
+      copied_from.push_back(o >= 0 ? old_row[static_cast<std::size_t>(o)] : -1);
       node_handle_[static_cast<std::size_t>(n)] = static_cast<int>(h);
       pinned_[static_cast<std::size_t>(n)] = 1;
     }

@@ -103,9 +103,13 @@ class Simulation {
   /// carries the state over. Frames with nothing to change cost one evaluation of the
   /// fracture tests and one pass over the vertices.
   void remesh(FrameStats& stats);
-  /// The fracture test of every node of `layer` in the current state (separation tensors
-  /// from its stress, its fields and its criterion); `fans` is of mesh_.
-  std::vector<NodeFracture> fracture_tests(int layer, const VertexFans& fans) const;
+  /// The separation tensor of every node of `layer` in the current state, from its stress.
+  std::vector<Mat2> separations(int layer) const;
+  /// The same for node `node` alone, bit for bit its entry in separations.
+  Mat2 node_separation(int layer, int node) const;
+  /// The fracture test of every node of `layer` in the current state (separation tensors,
+  /// its fields and its criterion).
+  std::vector<NodeFracture> fracture_tests(int layer) const;
   /// The fracture test of node `node` of `layer` alone: bit for bit its entry in
   /// fracture_tests.
   NodeFracture node_test(int layer, int node) const;
