@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -234,6 +236,57 @@ TEST(Remesh, ANegativeKeepBelowIsRefused) {
   RefineOptions ro;
   ro.keep_below = -1.0;
   EXPECT_THROW(tri.refine(ro), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace lamina
+
+namespace lamina {
+namespace {
+
+// A refine region's seeds (mesh.refine) stand for the region itself: every point of it lies
+// within spacing/√2 of a seed, no seed lies outside it, and a point outside is as far from
+// the seeds as from the region, give or take that much.
+TEST(Sizing, RegionSeedsCoverTheirRegionToWithinHalfADiagonal) {
+  Region circle;
+  circle.kind = Region::Kind::Circle;
+  circle.center = Vec2(0.5, 0.4);
+  circle.radius = 0.085;
+  Region box;
+  box.box = {Vec2(0.1, 0.2), Vec2(0.33, 0.27)};
+  const double spacing = 0.004;
+  std::mt19937 rng(5);
+  for (const Region& r : {circle, box}) {
+    std::vector<Vec2> seeds;
+    add_region_seeds(r, spacing, seeds);
+    const auto nearest = [&](const Vec2& p) {
+      double d = std::numeric_limits<double>::infinity();
+      for (const Vec2& s : seeds) d = std::min(d, (p - s).norm());
+      return d;
+    };
+    const auto to_region = [&](const Vec2& p) {
+      if (r.kind == Region::Kind::Circle) return std::max(0.0, (p - r.center).norm() - r.radius);
+      const Vec2 q = p.cwiseMax(r.box[0]).cwiseMin(r.box[1]);
+      return (p - q).norm();
+    };
+    for (const Vec2& s : seeds) EXPECT_LE(to_region(s), 1e-12) << s.transpose();
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    int inside = 0;
+    for (int k = 0; k < 4000; ++k) {
+      const Vec2 p(u(rng), u(rng) * 0.8);
+      const double d = nearest(p), exact = to_region(p);
+      EXPECT_GE(d, exact - 1e-12);
+      EXPECT_LE(d, exact + spacing / std::sqrt(2.0) + 1e-12) << p.transpose();
+      inside += exact == 0.0;
+    }
+    EXPECT_GT(inside, 20);  // the sample reached into the region
+  }
+  // A region thinner than the spacing still gets seeds along both of its sides.
+  Region strip;
+  strip.box = {Vec2(0.0, 0.5), Vec2(1.0, 0.501)};
+  std::vector<Vec2> seeds;
+  add_region_seeds(strip, spacing, seeds);
+  EXPECT_GE(seeds.size(), 2u * 250u);
 }
 
 }  // namespace

@@ -84,6 +84,10 @@ const std::vector<BadScene> kBadScenes = {
     {"min_edge_above_max_edge", kInvalid, "/mesh/min_edge"},
     {"triangle_bomb", kInvalid, "/mesh/min_edge"},
     {"adaptive_triangle_bomb", kInvalid, "/mesh/max_edge"},
+    {"refine_outside", kInvalid, "/mesh/refine/0"},
+    {"refine_box_inverted", kInvalid, "/mesh/refine/0/box"},
+    // 0.28 m² of the sheet at 0.2 mm: 16 M triangles, where max_edge alone gives 1 400.
+    {"refine_triangle_bomb", kInvalid, "/mesh/refine"},
     {"strain_limit_inverted", kInvalid, "/solver/strain_limit"},
     {"unknown_bending_scheme", kInvalid, "/solver/bending"},
     // obstacles

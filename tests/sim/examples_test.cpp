@@ -1,7 +1,9 @@
 // The paper's examples as shipped in scenes/, shortened: what each must show in its stats.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "sim_fixture.hpp"
 
@@ -9,13 +11,26 @@ namespace lamina {
 namespace {
 
 // scenes/ball_penetration.json (paper Figures 1 and 7): a 0.4 kg ball of radius 0.2 m thrown
-// at 5 m/s through a 1 m paper sheet held at its edges, for its first 8 frames (0.13 s).
+// at 5 m/s through a 1 m paper sheet held at its edges, for its first 80 frames (0.13 s; the
+// scene runs the cut loop 600 times a second).
 TEST(Examples, TheBallTearsThroughThePaperAndSlowsDoingIt) {
   const Scene scene =
-      load_scene(test::source_dir() / "scenes" / "ball_penetration.json", {"time.frames=8"});
+      load_scene(test::source_dir() / "scenes" / "ball_penetration.json", {"time.frames=80"});
   ASSERT_EQ(scene.obstacles.size(), 1u);
   const double r = scene.obstacles[0].radius, v0 = scene.obstacles[0].velocity.norm();
   Simulation sim(scene);
+  // The paper's mesh: triangles (by their longest edge) from 7.5 mm under the ball
+  // (mesh.refine) to 60 mm.
+  double smallest = 1.0, largest = 0.0;
+  const MaterialMesh& m = sim.mesh();
+  for (int f = 0; f < m.num_faces(); ++f) {
+    double size = 0.0;
+    for (int k = 0; k < 3; ++k)
+      size = std::max(size, (Vec2(m.X.row(m.F(f, k))) - Vec2(m.X.row(m.F(f, (k + 1) % 3)))).norm());
+    smallest = std::min(smallest, size);
+    largest = std::max(largest, size);
+  }
+  const int triangles = sim.mesh().num_faces();
   double slowest = v0, deepest = -1.0;
   FrameStats last;
   for (int f = 0; f < scene.time.frames; ++f) {
@@ -30,18 +45,25 @@ TEST(Examples, TheBallTearsThroughThePaperAndSlowsDoingIt) {
       deepest = std::max(deepest, r - (Vec3(x.row(i)) - c).norm());
   }
   std::printf(
-      "ball: slowest %.2f m/s of %.2f, at z = %.3f m; cuts %d, %d pieces, %d triangles; "
-      "deepest node %.4f m inside\n",
-      slowest, v0, last.obstacles[0].position.z(), last.cuts[0], last.fragments[0], last.triangles,
-      deepest);
+      "ball: first mesh %d triangles of %.4f to %.4f m; slowest %.2f m/s of %.2f, at z = "
+      "%.3f m; cuts %d, %d pieces, %d triangles; deepest node %.4f m inside\n",
+      triangles, smallest, largest, slowest, v0, last.obstacles[0].position.z(), last.cuts[0],
+      last.fragments[0], last.triangles, deepest);
+  EXPECT_GT(smallest, 0.5 * 0.0075);  // Delaunay refinement meets h with triangles of 0.55-1 h
+  EXPECT_LT(smallest, 0.0075);
+  EXPECT_LE(largest, 0.06);
+  EXPECT_GT(largest, 0.9 * 0.06);
   EXPECT_LT(deepest, 0.002);
   // The sheet tore, and the ball went through: its top is below the sheet's plane (z = 0).
-  EXPECT_GT(last.cuts[0], 50);
+  EXPECT_GT(last.cuts[0], 100);
   EXPECT_LT(last.obstacles[0].position.z() + r, 0.0);
-  // It slowed as it tore through (gravity alone would have sped it up by 1.3 m/s).
+  // It slowed as it tore through (gravity alone would have sped it up by 1.3 m/s), and the
+  // sheet tore into a few petals, not scraps.
   EXPECT_LT(slowest, 0.85 * v0);
-  EXPECT_GT(last.triangles, 1000);
-  EXPECT_LT(last.triangles, 6000);
+  EXPECT_LE(last.fragments[0], 10);
+  // About the paper's 4 K triangles.
+  EXPECT_GT(last.triangles, 3500);
+  EXPECT_LT(last.triangles, 5000);
 }
 
 // scenes/paper_two_layer.json (paper Figure 6b): a 1 m two-layer paper sheet hanging from two

@@ -15,12 +15,17 @@ namespace {
 // carries over and looks up only the new ones, so this checks both halves: a cut at a held
 // edge splits held nodes and inserts new vertices inside the strips.
 TEST(Handles, AfterCutsIntoTheHeldEdgesTheyHoldWhatAFreshLookupFinds) {
-  const Scene scene = load_scene(test::source_dir() / "scenes" / "ball_penetration.json");
+  // The ball scene as it was before it cut 600 times a second: cut once a frame, its sheet
+  // tears into scraps along the held edges (8 held nodes at inserted vertices), where the
+  // shipped scene makes one.
+  const Scene scene = load_scene(test::source_dir() / "scenes" / "ball_penetration.json",
+                                 {"seed=7", "time.fps=60", "time.substeps=10", "time.frames=18",
+                                  "materials.paper.toughness=25", "mesh.refine=[]"});
   Simulation sim(scene);
   std::vector<std::size_t> held_at_start;
   for (const HandleState& h : sim.handles()) held_at_start.push_back(h.nodes.size());
   const int vertices_at_start = sim.mesh().num_vertices();
-  for (int f = 0; f < 18; ++f) sim.advance_frame();
+  for (int f = 0; f < scene.time.frames; ++f) sim.advance_frame();
   const Simulation fresh(scene, sim.checkpoint("test"));
   ASSERT_EQ(sim.handles().size(), fresh.handles().size());
   int new_held = 0;

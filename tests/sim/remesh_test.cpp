@@ -6,12 +6,15 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdio>
 #include <limits>
 #include <set>
 #include <vector>
 
 #include "lamina/scene/scene_io.hpp"
 #include "lamina/sim/simulation.hpp"
+#include "sim_fixture.hpp"
 #include "support/test_support.hpp"
 
 namespace lamina {
@@ -256,6 +259,65 @@ TEST(Remesh, TheNotchedPlateCracksAlongTheDensePathWithinTwoMinEdges) {
   EXPECT_GT(cracks[0].size(), 30u);
   EXPECT_GT(cracks[1].size(), 30u);
   EXPECT_LT(h, 2.0 * adaptive.mesh.min_edge);
+}
+
+}  // namespace
+}  // namespace lamina
+
+namespace lamina {
+namespace {
+
+// mesh.refine: the first mesh is at min_edge inside each region (within the field's bound:
+// seeds half an edge apart put every point within 0.35 min_edge of one, so h ≤ min_edge +
+// gradation · 0.35 min_edge there), graded out to max_edge, and a resumed run builds it again
+// from its checkpoint, vertex for vertex.
+TEST(FirstMesh, IsAtMinEdgeInsideARefineRegionAndGradedToMaxEdgeAway) {
+  const Scene scene = test::scene_from(R"({
+    "version": 1, "materials": {"paper": {}}, "sheet": {"size": [1, 1]},
+    "mesh": {"max_edge": 0.06, "min_edge": 0.0075, "gradation": 0.5,
+             "refine": [{"circle": {"center": [0.5, 0.5], "radius": 0.085}},
+                        {"box": [[0.05, 0.05], [0.25, 0.1]]}]}})");
+  const Simulation sim(scene);
+  const MaterialMesh& m = sim.mesh();
+  const Region& disc = scene.mesh.refine[0];
+  const Region& box = scene.mesh.refine[1];
+  const double bound = scene.mesh.min_edge * (1.0 + 0.5 * 0.5 / std::sqrt(2.0));
+  int in_disc = 0, in_box = 0, far = 0, far_coarse = 0;
+  double longest_inside = 0.0;
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const Vec2 a = m.X.row(m.F(f, 0)), b = m.X.row(m.F(f, 1)), c = m.X.row(m.F(f, 2));
+    const Vec2 g = (a + b + c) / 3.0;
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    if (disc.contains(g) || box.contains(g)) {
+      in_disc += disc.contains(g);
+      in_box += box.contains(g);
+      longest_inside = std::max(longest_inside, longest);
+    } else if ((g - disc.center).norm() > disc.radius + 0.15 && g.y() > 0.3) {
+      // Over 0.15 m from either region, where the field is max_edge.
+      ++far;
+      far_coarse += longest > 0.5 * scene.mesh.max_edge;
+    }
+  }
+  std::printf(
+      "%d triangles: %d in the disc, %d in the box, longest there %.4f m; %d of %d far "
+      "ones over half max_edge\n",
+      m.num_faces(), in_disc, in_box, longest_inside, far_coarse, far);
+  EXPECT_LE(longest_inside, bound);
+  // At max_edge the disc's 0.0227 m² would hold about 15 triangles and the box's 0.01 m² about
+  // 6; at min_edge they hold 1 720 and 774 (measured; 2.3 / h² per m² would give 930 and 410,
+  // the refinement meeting its bound with edges shorter than h).
+  EXPECT_GT(in_disc, 900);
+  EXPECT_GT(in_box, 400);
+  EXPECT_GT(far, 100);
+  EXPECT_GT(far_coarse, 0.9 * far);
+  // The same first mesh again from the checkpoint's log (the Refine op keeps its field).
+  const Simulation again(scene, sim.checkpoint("h"));
+  EXPECT_TRUE(again.mesh().X == m.X);
+  EXPECT_TRUE(again.mesh().F == m.F);
+  // Without the regions the same sheet is one coarse mesh.
+  Scene plain = scene;
+  plain.mesh.refine.clear();
+  EXPECT_LT(Simulation(plain).mesh().num_faces(), m.num_faces() - 1000);
 }
 
 }  // namespace

@@ -45,6 +45,26 @@ void add_refinement_seeds(const MaterialMesh& mesh, const LayerTopology& topo,
   }
 }
 
+void add_region_seeds(const Region& region, double spacing, std::vector<Vec2>& seeds) {
+  const bool box = region.kind == Region::Kind::Box;
+  const Vec2 lo = box ? region.box[0] : region.center - Vec2::Constant(region.radius);
+  const Vec2 hi = box ? region.box[1] : region.center + Vec2::Constant(region.radius);
+  // Whole steps that end on the far side, so that a box's corners and edges are seeds.
+  const int nx = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / spacing)));
+  const int ny = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / spacing)));
+  for (int i = 0; i <= nx; ++i)
+    for (int j = 0; j <= ny; ++j) {
+      const Vec2 p(lo.x() + (hi.x() - lo.x()) * i / nx, lo.y() + (hi.y() - lo.y()) * j / ny);
+      if (region.contains(p)) seeds.push_back(p);
+    }
+  if (box) return;
+  const int n = std::max(8, static_cast<int>(std::ceil(2.0 * M_PI * region.radius / spacing)));
+  for (int k = 0; k < n; ++k) {
+    const double a = 2.0 * M_PI * k / n;
+    seeds.push_back(region.center + region.radius * Vec2(std::cos(a), std::sin(a)));
+  }
+}
+
 SizingSpec remesh_sizing(const MeshOptions& options, std::vector<Vec2> seeds) {
   SizingSpec h;
   h.h_max = options.max_edge;

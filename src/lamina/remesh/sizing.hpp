@@ -27,6 +27,11 @@ void add_refinement_seeds(const MaterialMesh& mesh, const LayerTopology& topo,
                           const std::vector<NodeFracture>& nodes, const std::vector<char>& tips,
                           const MeshOptions& options, double ahead, std::vector<Vec2>& seeds);
 
+/// Seeds that cover `region`: the points of a square grid of `spacing` inside it and, for a
+/// circle, points every `spacing` along its rim, so that the field's distance to them is
+/// within spacing/√2 of the distance to the region itself.
+void add_region_seeds(const Region& region, double spacing, std::vector<Vec2>& seeds);
+
 /// The sizing field of the seeds under `options` (h_min = min_edge, h_max = max_edge).
 SizingSpec remesh_sizing(const MeshOptions& options, std::vector<Vec2> seeds);
 

@@ -78,6 +78,20 @@ struct Sheet {
   Vec2 spring_limit{0.8, 1.2};    ///< stretch ratios springs are limited to
 };
 
+struct Region {
+  enum class Kind { Box, Circle };
+  Kind kind = Kind::Box;
+  std::array<Vec2, 2> box{Vec2(0, 0), Vec2(0, 0)};  ///< [min, max] corners
+  Vec2 center{0.0, 0.0};
+  double radius = 0.0;
+  bool contains(const Vec2& p) const {
+    if (kind == Kind::Box)
+      return p.x() >= box[0].x() && p.x() <= box[1].x() && p.y() >= box[0].y() &&
+             p.y() <= box[1].y();
+    return (p - center).squaredNorm() <= radius * radius;
+  }
+};
+
 struct MeshOptions {
   double max_edge = 0.04;  ///< m, the coarsest edge (and the uniform size of the first mesh)
   double min_edge = 0.01;  ///< m, h_min near cracks; the uniform size when not adaptive
@@ -90,6 +104,10 @@ struct MeshOptions {
   double refine_fraction = 0.5;
   double gradation = 0.5;  ///< dh/ds: how fast the size grows away from a crack tip
   double min_angle_deg = 20.7;
+  /// Where the first mesh is already at min_edge, graded to max_edge around it as at notch
+  /// ends: the places a scene expects cracks to start. A uniform mesh (adaptive false) is at
+  /// min_edge everywhere, so they change nothing there.
+  std::vector<Region> refine;
 };
 
 struct FractureOptions {
@@ -142,20 +160,6 @@ struct Keyframe {
   Vec3 translate{0.0, 0.0, 0.0};
   Vec3 rotate_deg{0.0, 0.0, 0.0};
   std::optional<Vec3> pivot;  ///< world; empty ⇒ the region's / body's centroid at t = 0
-};
-
-struct Region {
-  enum class Kind { Box, Circle };
-  Kind kind = Kind::Box;
-  std::array<Vec2, 2> box{Vec2(0, 0), Vec2(0, 0)};  ///< [min, max] corners
-  Vec2 center{0.0, 0.0};
-  double radius = 0.0;
-  bool contains(const Vec2& p) const {
-    if (kind == Kind::Box)
-      return p.x() >= box[0].x() && p.x() <= box[1].x() && p.y() >= box[0].y() &&
-             p.y() <= box[1].y();
-    return (p - center).squaredNorm() <= radius * radius;
-  }
 };
 
 struct Handle {

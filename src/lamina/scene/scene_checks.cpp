@@ -121,22 +121,35 @@ bool region_touches_sheet(const Region& r, const std::vector<Vec2>& outline) {
          r.contains(outline.front());
 }
 
+std::string region_miss(const Region& r) {
+  return r.kind == Region::Kind::Box
+             ? "got a box that misses the sheet, expected a region that holds part of it"
+             : "got a circle that misses the sheet, expected a region that holds part of it";
+}
+
+void check_box(const Region& r, const std::string& p, const Context& ctx) {
+  if (r.kind == Region::Kind::Box && !(r.box[0].x() < r.box[1].x() && r.box[0].y() < r.box[1].y()))
+    ctx.fail(p + "/box", "got corners " + point_text(r.box[0]) + ", " + point_text(r.box[1]) +
+                             ", expected [[x0, y0], [x1, y1]] with x0 < x1 and y0 < y1");
+}
+
+void check_refine_regions(const Scene& scene, const Context& ctx) {
+  for (std::size_t i = 0; i < scene.mesh.refine.size(); ++i) {
+    const std::string p = child_pointer("/mesh/refine", i);
+    const Region& r = scene.mesh.refine[i];
+    check_box(r, p, ctx);
+    if (!region_touches_sheet(r, scene.sheet.outline)) ctx.fail(p, region_miss(r));
+  }
+}
+
 void check_handles(const Scene& scene, const Context& ctx) {
   const int num_layers = static_cast<int>(scene.sheet.layers.size());
   for (std::size_t h = 0; h < scene.handles.size(); ++h) {
     const Handle& handle = scene.handles[h];
     const std::string p = child_pointer("/handles", h);
     const Region& r = handle.region;
-    if (r.kind == Region::Kind::Box &&
-        !(r.box[0].x() < r.box[1].x() && r.box[0].y() < r.box[1].y()))
-      ctx.fail(p + "/region/box", "got corners " + point_text(r.box[0]) + ", " +
-                                      point_text(r.box[1]) +
-                                      ", expected [[x0, y0], [x1, y1]] with x0 < x1 and y0 < y1");
-    if (!region_touches_sheet(r, scene.sheet.outline))
-      ctx.fail(p + "/region",
-               r.kind == Region::Kind::Box
-                   ? "got a box that misses the sheet, expected a region that holds part of it"
-                   : "got a circle that misses the sheet, expected a region that holds part of it");
+    check_box(r, p + "/region", ctx);
+    if (!region_touches_sheet(r, scene.sheet.outline)) ctx.fail(p + "/region", region_miss(r));
     for (std::size_t k = 0; k < handle.layers.size(); ++k)
       if (handle.layers[k] >= num_layers)
         ctx.fail(child_pointer(p + "/layers", k),
@@ -177,13 +190,37 @@ void check_camera(const Camera& c, const Context& ctx) {
     ctx.fail("/camera/up", "got an up vector along the view direction, expected one across it");
 }
 
+/// The triangles the refine regions add to the first mesh: their part of the sheet (at most
+/// all of it) at min_edge instead of max_edge.
+double refine_triangles(const Scene& scene, double sheet_area) {
+  const MeshOptions& m = scene.mesh;
+  if (!m.adaptive) return 0.0;
+  const double fine = 2.3 / (m.min_edge * m.min_edge) - 2.3 / (m.max_edge * m.max_edge);
+  double triangles = 0.0;
+  for (const Region& r : m.refine) {
+    const double a = r.kind == Region::Kind::Box
+                         ? (r.box[1].x() - r.box[0].x()) * (r.box[1].y() - r.box[0].y())
+                         : M_PI * r.radius * r.radius;
+    triangles += fine * std::min(std::max(a, 0.0), sheet_area);
+  }
+  return triangles;
+}
+
+double sheet_area(const Scene& scene) {
+  double area = std::abs(signed_area(scene.sheet.outline));
+  for (const auto& hole : scene.sheet.holes) area -= std::abs(signed_area(hole));
+  return std::max(area, 0.0);
+}
+
+double plain_triangles(const Scene& scene) {
+  const double h = scene.mesh.adaptive ? scene.mesh.max_edge : scene.mesh.min_edge;
+  return 2.3 * sheet_area(scene) / (h * h);
+}
+
 }  // namespace
 
 double estimated_triangles(const Scene& scene) {
-  double area = std::abs(signed_area(scene.sheet.outline));
-  for (const auto& hole : scene.sheet.holes) area -= std::abs(signed_area(hole));
-  const double h = scene.mesh.adaptive ? scene.mesh.max_edge : scene.mesh.min_edge;
-  return 2.3 * std::max(area, 0.0) / (h * h);
+  return plain_triangles(scene) + refine_triangles(scene, sheet_area(scene));
 }
 
 void check_scene(Scene& scene, const Context& ctx) {
@@ -193,13 +230,20 @@ void check_scene(Scene& scene, const Context& ctx) {
                                    format_number(scene.mesh.max_edge) + ")");
   check_sheet(scene.sheet, ctx);
   check_layers(scene, ctx);
+  check_refine_regions(scene, ctx);
   check_handles(scene, ctx);
   check_obstacles(scene, ctx);
   check_camera(scene.camera, ctx);
 
   // Refuse a resource bomb before anything is allocated for it.
   const double triangles = estimated_triangles(scene);
-  if (triangles > kMaxTriangles) {
+  const double refined = refine_triangles(scene, sheet_area(scene));
+  if (triangles > kMaxTriangles && refined > plain_triangles(scene)) {
+    ctx.fail("/mesh/refine", "got regions that mesh about " + format_number(std::round(refined)) +
+                                 " triangles at min_edge " + format_number(scene.mesh.min_edge) +
+                                 " m; expected at most " + format_number(kMaxTriangles) +
+                                 " in all (smaller regions or a larger min_edge)");
+  } else if (triangles > kMaxTriangles) {
     const bool adaptive = scene.mesh.adaptive;
     const double h = adaptive ? scene.mesh.max_edge : scene.mesh.min_edge;
     const double h_ok = h * std::sqrt(triangles / kMaxTriangles);

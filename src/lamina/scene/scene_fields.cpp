@@ -314,6 +314,8 @@ SpecPtr<Sheet> sheet_spec() {
   return spec;
 }
 
+SpecPtr<Region> region_spec();
+
 SpecPtr<MeshOptions> mesh_spec() {
   auto spec = std::make_shared<ObjectSpec<MeshOptions>>();
   spec->name = "mesh";
@@ -337,6 +339,10 @@ SpecPtr<MeshOptions> mesh_spec() {
             "dh/ds, how fast the size grows away from a crack tip"),
       field("min_angle_deg", &MeshOptions::min_angle_deg, number(between(0, 30, true, false)),
             "deg", "smallest triangle angle Delaunay refinement guarantees"),
+      field("refine", &MeshOptions::refine, list(object<Region>(region_spec())), "",
+            "material regions ({box} or {circle}) where the first mesh is at min_edge, graded "
+            "to max_edge around them: where cracks are expected to start (a uniform mesh is at "
+            "min_edge everywhere already)"),
   };
   return spec;
 }

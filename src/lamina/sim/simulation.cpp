@@ -85,6 +85,9 @@ SizingSpec initial_sizing(const Scene& scene) {
   h.gradation = m.gradation;
   if (m.adaptive)
     for (const auto& n : scene.sheet.notches) h.seeds.insert(h.seeds.end(), {n[0], n[1]});
+  // Half an edge apart, a region's seeds put every point of it within 0.35 min_edge of one.
+  if (m.adaptive)
+    for (const Region& r : m.refine) add_region_seeds(r, 0.5 * m.min_edge, h.seeds);
   return h;
 }
 
@@ -439,6 +442,11 @@ void Simulation::remesh(FrameStats& stats) {
     if (mo.coarsen)
       add_refinement_seeds(mesh_, layers_[lu], tests, tips, keep_options, kAheadEdges * mo.max_edge,
                            keep_seeds);
+  }
+  // The scene's refine regions stay at min_edge: neither refined further nor coarsened.
+  for (const Region& r : mo.refine) {
+    add_region_seeds(r, 0.5 * mo.min_edge, seeds);
+    if (mo.coarsen) add_region_seeds(r, 0.5 * mo.min_edge, keep_seeds);
   }
   // Without seeds the field is max_edge everywhere: nothing to refine, perhaps some to coarsen.
   const SizingSpec h = remesh_sizing(mo, std::move(seeds));
