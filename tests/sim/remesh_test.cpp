@@ -320,5 +320,56 @@ TEST(FirstMesh, IsAtMinEdgeInsideARefineRegionAndGradedToMaxEdgeAway) {
   EXPECT_LT(Simulation(plain).mesh().num_faces(), m.num_faces() - 1000);
 }
 
+// RE_MESH with coarsening keeps a refine region fine: on a sheet falling freely nothing nears
+// its threshold, so without the region's seeds coarsening would take its vertices away.
+TEST(FirstMesh, ARefineRegionStaysFineUnderCoarsening) {
+  const Scene scene = test::scene_from(R"({
+    "version": 1, "materials": {"paper": {}}, "sheet": {"size": [1, 1]},
+    "time": {"frames": 3},
+    "mesh": {"max_edge": 0.06, "min_edge": 0.0075, "remesh": true, "coarsen": true,
+             "refine": [{"circle": {"center": [0.5, 0.5], "radius": 0.085}}]}})");
+  const Region& disc = scene.mesh.refine[0];
+  // The faces whose centroids lie in the disc, and the longest edge among them.
+  const auto in_disc = [&](const MaterialMesh& m) {
+    int count = 0;
+    double longest = 0.0;
+    for (int f = 0; f < m.num_faces(); ++f) {
+      const Vec2 a = m.X.row(m.F(f, 0)), b = m.X.row(m.F(f, 1)), c = m.X.row(m.F(f, 2));
+      if (!disc.contains((a + b + c) / 3.0)) continue;
+      ++count;
+      longest = std::max({longest, (b - a).norm(), (c - b).norm(), (a - c).norm()});
+    }
+    return std::make_pair(count, longest);
+  };
+  Simulation sim(scene);
+  const auto [at_start, longest_at_start] = in_disc(sim.mesh());
+  int coarsened = 0;
+  for (int f = 0; f < scene.time.frames; ++f) coarsened += sim.advance_frame().coarsened;
+  const auto [at_end, longest_at_end] = in_disc(sim.mesh());
+  std::printf(
+      "disc: %d faces (longest %.4f m) at the start, %d (%.4f m) after %d frames; %d "
+      "vertices coarsened in all\n",
+      at_start, longest_at_start, at_end, longest_at_end, scene.time.frames, coarsened);
+  EXPECT_LE(longest_at_end, scene.mesh.min_edge * (1.0 + 0.5 * 0.5 / std::sqrt(2.0)));
+  EXPECT_GE(at_end, at_start - 10);
+  // The same sheet with its region refined but left out of RE_MESH's field: what the run
+  // would do if coarsening did not know the region.
+  Scene unseeded = scene;
+  unseeded.mesh.remesh = false;
+  Simulation first(unseeded);
+  Scene later = scene;
+  later.mesh.refine.clear();
+  later.mesh.remesh = true;
+  Simulation bare(later, first.checkpoint("h"));
+  int removed = 0;
+  for (int f = 0; f < scene.time.frames; ++f) removed += bare.advance_frame().coarsened;
+  std::printf(
+      "without the region in RE_MESH's field: %d vertices coarsened, %d faces left in "
+      "the disc\n",
+      removed, in_disc(bare.mesh()).first);
+  EXPECT_GT(removed, 100);
+  EXPECT_LT(in_disc(bare.mesh()).first, at_start / 2);
+}
+
 }  // namespace
 }  // namespace lamina
