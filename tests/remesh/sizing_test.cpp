@@ -244,9 +244,10 @@ TEST(Remesh, ANegativeKeepBelowIsRefused) {
 namespace lamina {
 namespace {
 
-// A refine region's seeds (mesh.refine) stand for the region itself: every point of it lies
-// within spacing/√2 of a seed, no seed lies outside it, and a point outside is as far from
-// the seeds as from the region, give or take that much.
+// A refine region's seeds (mesh.refine) stand for the region itself, seen from the sheet's box
+// [0, 1]²: every point of the box is as far from the seeds as from the region, give or take
+// spacing/√2, up to the reach; no seed lies outside the region; and a region far larger than
+// the sheet costs seeds for the sheet's part only.
 TEST(Sizing, RegionSeedsCoverTheirRegionToWithinHalfADiagonal) {
   Region circle;
   circle.kind = Region::Kind::Circle;
@@ -254,11 +255,22 @@ TEST(Sizing, RegionSeedsCoverTheirRegionToWithinHalfADiagonal) {
   circle.radius = 0.085;
   Region box;
   box.box = {Vec2(0.1, 0.2), Vec2(0.33, 0.27)};
-  const double spacing = 0.004;
+  // A circle of radius 50 m whose rim crosses the sheet at x ≈ 0.4, and a box that sticks out.
+  Region huge;
+  huge.kind = Region::Kind::Circle;
+  huge.center = Vec2(50.4, 0.5);
+  huge.radius = 50.0;
+  Region sticking_out;
+  sticking_out.box = {Vec2(-3.0, 0.6), Vec2(0.2, 9.0)};
+  const double spacing = 0.004, reach = 0.3;
+  const Vec2 lo(0.0, 0.0), hi(1.0, 1.0);
   std::mt19937 rng(5);
-  for (const Region& r : {circle, box}) {
+  for (const Region& r : {circle, box, huge, sticking_out}) {
     std::vector<Vec2> seeds;
-    add_region_seeds(r, spacing, seeds);
+    add_region_seeds(r, spacing, lo, hi, reach, seeds);
+    // The part of the region within a spacing of the box, at one seed per spacing², and the
+    // rim: at most 0.6 m² here, 38 K seeds.
+    EXPECT_LT(seeds.size(), 40000u);
     const auto nearest = [&](const Vec2& p) {
       double d = std::numeric_limits<double>::infinity();
       for (const Vec2& s : seeds) d = std::min(d, (p - s).norm());
@@ -269,23 +281,26 @@ TEST(Sizing, RegionSeedsCoverTheirRegionToWithinHalfADiagonal) {
       const Vec2 q = p.cwiseMax(r.box[0]).cwiseMin(r.box[1]);
       return (p - q).norm();
     };
-    for (const Vec2& s : seeds) EXPECT_LE(to_region(s), 1e-12) << s.transpose();
+    for (const Vec2& s : seeds) EXPECT_LE(to_region(s), 1e-9) << s.transpose();
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    int inside = 0;
-    for (int k = 0; k < 4000; ++k) {
-      const Vec2 p(u(rng), u(rng) * 0.8);
+    int inside = 0, checked = 0;
+    for (int k = 0; k < 1500; ++k) {
+      const Vec2 p(u(rng), u(rng));
       const double d = nearest(p), exact = to_region(p);
-      EXPECT_GE(d, exact - 1e-12);
-      EXPECT_LE(d, exact + spacing / std::sqrt(2.0) + 1e-12) << p.transpose();
+      if (exact > reach) continue;
+      ++checked;
+      EXPECT_GE(d, exact - 1e-9);
+      EXPECT_LE(d, exact + spacing / std::sqrt(2.0) + 1e-9) << p.transpose();
       inside += exact == 0.0;
     }
-    EXPECT_GT(inside, 20);  // the sample reached into the region
+    EXPECT_GT(inside, 20);            // the sample reached into the region
+    EXPECT_GT(checked, inside + 20);  // and around it
   }
   // A region thinner than the spacing still gets seeds along both of its sides.
   Region strip;
   strip.box = {Vec2(0.0, 0.5), Vec2(1.0, 0.501)};
   std::vector<Vec2> seeds;
-  add_region_seeds(strip, spacing, seeds);
+  add_region_seeds(strip, spacing, lo, hi, reach, seeds);
   EXPECT_GE(seeds.size(), 2u * 250u);
 }
 

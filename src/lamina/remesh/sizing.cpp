@@ -45,24 +45,44 @@ void add_refinement_seeds(const MaterialMesh& mesh, const LayerTopology& topo,
   }
 }
 
-void add_region_seeds(const Region& region, double spacing, std::vector<Vec2>& seeds) {
+void add_region_seeds(const Region& region, double spacing, const Vec2& lo, const Vec2& hi,
+                      double reach, std::vector<Vec2>& seeds) {
   const bool box = region.kind == Region::Kind::Box;
-  const Vec2 lo = box ? region.box[0] : region.center - Vec2::Constant(region.radius);
-  const Vec2 hi = box ? region.box[1] : region.center + Vec2::Constant(region.radius);
-  // Whole steps that end on the far side, so that a box's corners and edges are seeds.
-  const int nx = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / spacing)));
-  const int ny = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / spacing)));
-  for (int i = 0; i <= nx; ++i)
-    for (int j = 0; j <= ny; ++j) {
-      const Vec2 p(lo.x() + (hi.x() - lo.x()) * i / nx, lo.y() + (hi.y() - lo.y()) * j / ny);
-      if (region.contains(p)) seeds.push_back(p);
-    }
+  const Vec2 r_lo = box ? region.box[0] : region.center - Vec2::Constant(region.radius);
+  const Vec2 r_hi = box ? region.box[1] : region.center + Vec2::Constant(region.radius);
+  // The grid spans the region's part of the box (grown by a spacing), in whole steps that end
+  // on the far side, so that a box's corners and edges are seeds.
+  const Vec2 g_lo = r_lo.cwiseMax(lo - Vec2::Constant(spacing));
+  const Vec2 g_hi = r_hi.cwiseMin(hi + Vec2::Constant(spacing));
+  if (g_lo.x() <= g_hi.x() && g_lo.y() <= g_hi.y()) {
+    const int nx = std::max(1, static_cast<int>(std::ceil((g_hi.x() - g_lo.x()) / spacing)));
+    const int ny = std::max(1, static_cast<int>(std::ceil((g_hi.y() - g_lo.y()) / spacing)));
+    for (int i = 0; i <= nx; ++i)
+      for (int j = 0; j <= ny; ++j) {
+        const Vec2 p(g_lo.x() + (g_hi.x() - g_lo.x()) * i / nx,
+                     g_lo.y() + (g_hi.y() - g_lo.y()) * j / ny);
+        if (region.contains(p)) seeds.push_back(p);
+      }
+  }
   if (box) return;
+  // The nearest point of a box region to a point of the box lies in the box, but a circle's
+  // may lie outside it, on the rim: the rim's seeds reach further.
+  const Vec2 c_lo = lo - Vec2::Constant(reach), c_hi = hi + Vec2::Constant(reach);
   const int n = std::max(8, static_cast<int>(std::ceil(2.0 * M_PI * region.radius / spacing)));
   for (int k = 0; k < n; ++k) {
     const double a = 2.0 * M_PI * k / n;
-    seeds.push_back(region.center + region.radius * Vec2(std::cos(a), std::sin(a)));
+    const Vec2 p = region.center + region.radius * Vec2(std::cos(a), std::sin(a));
+    if (p.x() >= c_lo.x() && p.x() <= c_hi.x() && p.y() >= c_lo.y() && p.y() <= c_hi.y())
+      seeds.push_back(p);
   }
+}
+
+void add_refine_region_seeds(const MeshOptions& options, const Vec2& lo, const Vec2& hi,
+                             std::vector<Vec2>& seeds) {
+  const double past = (options.max_edge - options.min_edge) / options.gradation;
+  const double reach = std::min(past, (hi - lo).norm());
+  for (const Region& r : options.refine)
+    add_region_seeds(r, 0.5 * options.min_edge, lo, hi, reach, seeds);
 }
 
 SizingSpec remesh_sizing(const MeshOptions& options, std::vector<Vec2> seeds) {

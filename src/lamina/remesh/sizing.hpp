@@ -27,10 +27,20 @@ void add_refinement_seeds(const MaterialMesh& mesh, const LayerTopology& topo,
                           const std::vector<NodeFracture>& nodes, const std::vector<char>& tips,
                           const MeshOptions& options, double ahead, std::vector<Vec2>& seeds);
 
-/// Seeds that cover `region`: the points of a square grid of `spacing` inside it and, for a
-/// circle, points every `spacing` along its rim, so that the field's distance to them is
-/// within spacing/√2 of the distance to the region itself.
-void add_region_seeds(const Region& region, double spacing, std::vector<Vec2>& seeds);
+/// Seeds that cover `region` as far as the sheet inside [lo, hi] can tell: the points of a
+/// square grid of `spacing` in the region and within a spacing of the box, and, for a circle,
+/// points every `spacing` along its rim within `reach` of the box. From every point of the
+/// box, the distance to them is within spacing/√2 of the distance to the region itself
+/// wherever that is below `reach`. A region far larger than the sheet so costs seeds for the
+/// sheet's part only.
+void add_region_seeds(const Region& region, double spacing, const Vec2& lo, const Vec2& hi,
+                      double reach, std::vector<Vec2>& seeds);
+
+/// add_region_seeds for every region of options.refine, for a sheet inside [lo, hi], with
+/// seeds half a min_edge apart (every point of a region within 0.35 min_edge of one) and the
+/// reach past which the field is max_edge anyway (or the box's diagonal, if that is less).
+void add_refine_region_seeds(const MeshOptions& options, const Vec2& lo, const Vec2& hi,
+                             std::vector<Vec2>& seeds);
 
 /// The sizing field of the seeds under `options` (h_min = min_edge, h_max = max_edge).
 SizingSpec remesh_sizing(const MeshOptions& options, std::vector<Vec2> seeds);

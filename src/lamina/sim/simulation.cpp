@@ -77,6 +77,20 @@ Domain sheet_domain(const Scene& scene) {
   return d;
 }
 
+namespace {
+
+/// The corners of the outline's bounding box.
+std::pair<Vec2, Vec2> outline_box(const std::vector<Vec2>& outline) {
+  Vec2 lo = outline.front(), hi = outline.front();
+  for (const Vec2& p : outline) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return {lo, hi};
+}
+
+}  // namespace
+
 SizingSpec initial_sizing(const Scene& scene) {
   const MeshOptions m = scene.mesh;
   SizingSpec h;
@@ -85,9 +99,10 @@ SizingSpec initial_sizing(const Scene& scene) {
   h.gradation = m.gradation;
   if (m.adaptive)
     for (const auto& n : scene.sheet.notches) h.seeds.insert(h.seeds.end(), {n[0], n[1]});
-  // Half an edge apart, a region's seeds put every point of it within 0.35 min_edge of one.
-  if (m.adaptive)
-    for (const Region& r : m.refine) add_region_seeds(r, 0.5 * m.min_edge, h.seeds);
+  if (m.adaptive) {
+    const auto [lo, hi] = outline_box(scene.sheet.outline);
+    add_refine_region_seeds(m, lo, hi, h.seeds);
+  }
   return h;
 }
 
@@ -444,9 +459,10 @@ void Simulation::remesh(FrameStats& stats) {
                            keep_seeds);
   }
   // The scene's refine regions stay at min_edge: neither refined further nor coarsened.
-  for (const Region& r : mo.refine) {
-    add_region_seeds(r, 0.5 * mo.min_edge, seeds);
-    if (mo.coarsen) add_region_seeds(r, 0.5 * mo.min_edge, keep_seeds);
+  if (!mo.refine.empty()) {
+    const auto [lo, hi] = outline_box(scene_.sheet.outline);
+    add_refine_region_seeds(mo, lo, hi, seeds);
+    if (mo.coarsen) add_refine_region_seeds(mo, lo, hi, keep_seeds);
   }
   // Without seeds the field is max_edge everywhere: nothing to refine, perhaps some to coarsen.
   const SizingSpec h = remesh_sizing(mo, std::move(seeds));
