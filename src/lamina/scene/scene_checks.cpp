@@ -236,9 +236,9 @@ void check_scene(Scene& scene, const Context& ctx) {
   check_camera(scene.camera, ctx);
 
   // Refuse a resource bomb before anything is allocated for it.
-  const double triangles = estimated_triangles(scene);
-  const double refined = refine_triangles(scene, sheet_area(scene));
-  if (triangles > kMaxTriangles && refined > plain_triangles(scene)) {
+  const double plain = plain_triangles(scene), refined = refine_triangles(scene, sheet_area(scene));
+  const double triangles = plain + refined;  // estimated_triangles
+  if (triangles > kMaxTriangles && refined > plain) {
     ctx.fail("/mesh/refine", "got regions that mesh about " + format_number(std::round(refined)) +
                                  " triangles at min_edge " + format_number(scene.mesh.min_edge) +
                                  " m; expected at most " + format_number(kMaxTriangles) +

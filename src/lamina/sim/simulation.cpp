@@ -79,14 +79,18 @@ Domain sheet_domain(const Scene& scene) {
 
 namespace {
 
-/// The corners of the outline's bounding box.
-std::pair<Vec2, Vec2> outline_box(const std::vector<Vec2>& outline) {
+/// The seeds of the scene's refine regions, for the sheet inside its outline's bounding box.
+std::vector<Vec2> refine_region_seeds(const Scene& scene) {
+  std::vector<Vec2> seeds;
+  if (scene.mesh.refine.empty()) return seeds;
+  const std::vector<Vec2>& outline = scene.sheet.outline;
   Vec2 lo = outline.front(), hi = outline.front();
   for (const Vec2& p : outline) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  return {lo, hi};
+  add_refine_region_seeds(scene.mesh, lo, hi, seeds);
+  return seeds;
 }
 
 }  // namespace
@@ -97,11 +101,10 @@ SizingSpec initial_sizing(const Scene& scene) {
   h.h_max = m.adaptive ? m.max_edge : m.min_edge;
   h.h_min = m.min_edge;
   h.gradation = m.gradation;
-  if (m.adaptive)
-    for (const auto& n : scene.sheet.notches) h.seeds.insert(h.seeds.end(), {n[0], n[1]});
   if (m.adaptive) {
-    const auto [lo, hi] = outline_box(scene.sheet.outline);
-    add_refine_region_seeds(m, lo, hi, h.seeds);
+    for (const auto& n : scene.sheet.notches) h.seeds.insert(h.seeds.end(), {n[0], n[1]});
+    const std::vector<Vec2> regions = refine_region_seeds(scene);
+    h.seeds.insert(h.seeds.end(), regions.begin(), regions.end());
   }
   return h;
 }
@@ -459,11 +462,9 @@ void Simulation::remesh(FrameStats& stats) {
                            keep_seeds);
   }
   // The scene's refine regions stay at min_edge: neither refined further nor coarsened.
-  if (!mo.refine.empty()) {
-    const auto [lo, hi] = outline_box(scene_.sheet.outline);
-    add_refine_region_seeds(mo, lo, hi, seeds);
-    if (mo.coarsen) add_refine_region_seeds(mo, lo, hi, keep_seeds);
-  }
+  const std::vector<Vec2> regions = refine_region_seeds(scene_);
+  seeds.insert(seeds.end(), regions.begin(), regions.end());
+  if (mo.coarsen) keep_seeds.insert(keep_seeds.end(), regions.begin(), regions.end());
   // Without seeds the field is max_edge everywhere: nothing to refine, perhaps some to coarsen.
   const SizingSpec h = remesh_sizing(mo, std::move(seeds));
   const double sin_min = std::sin(mo.min_angle_deg * M_PI / 180.0);
