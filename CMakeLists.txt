@@ -43,12 +43,14 @@ if(NOT LAMINA_GIT_HASH)
 endif()
 
 # One static library per folder of src/lamina, so a folder builds and tests on its own.
-# geometry/triangulation.cpp, the only file that includes CGAL, is a module of its own.
+# geometry/triangulation.cpp, the only file that includes CGAL, is a module of its own, with
+# its change log (geometry/topology_op.cpp).
 function(lamina_module name dir)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/lamina/${dir}/*.cpp)
-  list(FILTER srcs EXCLUDE REGEX "geometry/triangulation\\.cpp$")
+  list(FILTER srcs EXCLUDE REGEX "geometry/(triangulation|topology_op)\\.cpp$")
   if(name STREQUAL "triangulation")
-    set(srcs ${CMAKE_SOURCE_DIR}/src/lamina/geometry/triangulation.cpp)
+    set(srcs ${CMAKE_SOURCE_DIR}/src/lamina/geometry/triangulation.cpp
+             ${CMAKE_SOURCE_DIR}/src/lamina/geometry/topology_op.cpp)
   endif()
   set(kind PUBLIC)
   if(EXISTS "${srcs}" OR srcs MATCHES ";")
@@ -74,7 +76,7 @@ endif()
 lamina_module(scene scene lamina_geometry nlohmann_json::nlohmann_json)
 lamina_module(physics physics lamina_mesh lamina_scene TBB::tbb)
 lamina_module(io io lamina_mesh lamina_scene PNG::PNG)
-lamina_module(fracture fracture lamina_physics lamina_io)
+lamina_module(fracture fracture lamina_physics lamina_triangulation)
 lamina_module(remesh remesh lamina_fracture)
 lamina_module(sim sim lamina_physics lamina_fracture lamina_remesh lamina_triangulation lamina_scene lamina_io
               spdlog::spdlog fmt::fmt)

@@ -1,6 +1,6 @@
 // Keyframed rigid motion against poses worked by hand: the Euler order (x, then y, then z),
 // the pivot, linear interpolation, holding outside the keys, and the sheet's placement.
-#include "lamina/sim/keyframes.hpp"
+#include "lamina/physics/keyframes.hpp"
 
 #include <gtest/gtest.h>
 

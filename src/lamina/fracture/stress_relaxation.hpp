@@ -6,9 +6,11 @@
 /// repeated while the rotations change. K̂ has no stiffness out of the sheet's plane, so each
 /// step adds M/Δt² (one substep of inertia), which keeps the system positive definite and is
 /// a damping of the step, not of the answer: the fixed point is f(x) = 0.
+#include <cstdint>
 #include <vector>
 
 #include "lamina/core/types.hpp"
+#include "lamina/mesh/material_mesh.hpp"
 #include "lamina/physics/sheet_model.hpp"
 
 namespace lamina {
@@ -30,5 +32,12 @@ struct RelaxReport {
 /// x is |N|×3.
 RelaxReport relax_stress(const SheetModel& model, const std::vector<char>& free, Points3& x,
                          const RelaxOptions& options);
+
+/// The nodes a cut's relaxation frees (|N| flags): the unpinned nodes of `layer` at the
+/// crack's vertices (`crack_ids`, stable ids in mesh.vertex_id; ids no longer in the mesh are
+/// skipped) and, with `radius` > 0, those within that material distance of one of them.
+std::vector<char> relaxation_nodes(const MaterialMesh& mesh, const SheetModel& model,
+                                   const std::vector<char>& pinned, int layer,
+                                   const std::vector<std::int64_t>& crack_ids, double radius);
 
 }  // namespace lamina

@@ -1,9 +1,9 @@
 #include "lamina/fracture/texture_field.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "lamina/core/rng.hpp"
-#include "lamina/io/image.hpp"
 
 namespace lamina {
 namespace {
@@ -13,20 +13,21 @@ double fade(double t) { return t * t * (3.0 - 2.0 * t); }
 
 }  // namespace
 
-TextureField::TextureField(const Texture& texture, std::uint64_t seed)
+TextureField::TextureField(const Texture& texture, std::uint64_t seed, const Image& pixels)
     : kind_(texture.kind),
       size_(texture.size),
       cell_(texture.noise_scale),
       amplitude_(texture.noise_amplitude),
       seed_(seed) {
   if (kind_ != Texture::Kind::Image) return;
-  const Image img = read_png(texture.image);
-  width_ = img.width;
-  height_ = img.height;
+  if (pixels.width <= 0 || pixels.height <= 0)
+    throw std::invalid_argument("TextureField: an image texture needs its pixels");
+  width_ = pixels.width;
+  height_ = pixels.height;
   grey_.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_));
   for (int y = 0; y < height_; ++y)
     for (int x = 0; x < width_; ++x) {
-      const std::uint8_t* px = img.at(x, y);
+      const std::uint8_t* px = pixels.at(x, y);
       grey_[static_cast<std::size_t>(y) * width_ + x] =
           static_cast<float>((px[0] + px[1] + px[2]) / (3.0 * 255.0));
     }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "lamina/core/image.hpp"
 #include "lamina/core/types.hpp"
 #include "lamina/scene/scene.hpp"
 
@@ -13,9 +14,11 @@ namespace lamina {
 class TextureField {
  public:
   TextureField() = default;
-  /// Loads the image now (Error(MissingInput) / Error(Io) from read_png). `seed` picks the
-  /// noise lattice; two fields with different seeds are independent.
-  TextureField(const Texture& texture, std::uint64_t seed);
+  /// `seed` picks the noise lattice; two fields with different seeds are independent. An
+  /// image texture samples `pixels`, the caller's copy of texture.image (the field keeps its
+  /// grey values); other kinds ignore them. Throws std::invalid_argument for an image
+  /// texture without pixels.
+  TextureField(const Texture& texture, std::uint64_t seed, const Image& pixels = Image());
 
   /// The field at material point p.
   double operator()(const Vec2& p) const;

@@ -7,18 +7,10 @@
 #include <vector>
 
 #include "lamina/core/types.hpp"
+#include "lamina/mesh/layer_frame.hpp"
 #include "lamina/mesh/material_mesh.hpp"
 
 namespace lamina {
-
-/// One layer at one frame: a vertex per node.
-struct LayerFrame {
-  Points3 x;        ///< |N|×3 world positions
-  Points2 uv;       ///< |N|×2 material coordinates
-  Points3 v;        ///< |N|×3 velocities
-  Triangles faces;  ///< |F|×3 node indices
-  Points3 stress;   ///< |F|×3 material-frame stress (σ_uu, σ_vv, σ_uv), Pa
-};
 
 /// Encodes a layer frame as PLY bytes: vertex `float x y z u v vx vy vz`, face
 /// `list uchar int vertex_indices` and `float sxx syy sxy`. `comments` become header comments.

@@ -39,4 +39,10 @@ Mat3 adhesive_stiffness(const Vec3& xa, const Vec3& xb, const Vec3& n, double L,
   return k * Mat3::Identity();
 }
 
+void break_stretched_springs(std::vector<Spring>& springs, const Points3& x, double break_ratio) {
+  for (Spring& s : springs) {
+    if (s.alive && (x.row(s.a) - x.row(s.b)).norm() > break_ratio * s.rest_length) s.alive = false;
+  }
+}
+
 }  // namespace lamina

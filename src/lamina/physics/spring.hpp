@@ -1,5 +1,7 @@
 #pragma once
 /// Inter-layer adhesive springs (Choi & Ko 2002; paper §8).
+#include <vector>
+
 #include "lamina/core/types.hpp"
 
 namespace lamina {
@@ -17,6 +19,9 @@ Vec3 spring_force(const Vec3& xa, const Vec3& xb, double rest_length, double sti
 /// −∂f_a/∂x_a = k[d̂d̂ᵀ + (1 − L/|d|)(I − d̂d̂ᵀ)], the transverse term dropped under
 /// compression so the matrix stays positive semidefinite (3×3).
 Mat3 spring_stiffness(const Vec3& xa, const Vec3& xb, double rest_length, double stiffness);
+
+/// Springs stretched past `break_ratio` times their rest length break for good (x is |N|×3).
+void break_stretched_springs(std::vector<Spring>& springs, const Points3& x, double break_ratio);
 
 /// ½k(|d| − L)², J.
 double spring_energy(const Vec3& xa, const Vec3& xb, double rest_length, double stiffness);

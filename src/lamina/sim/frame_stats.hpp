@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "lamina/core/types.hpp"
+#include "lamina/fracture/cut_loop.hpp"
 
 namespace lamina {
 
@@ -11,14 +12,6 @@ struct ObstacleStats {
   Vec3 position = Vec3::Zero();  ///< world position of the obstacle's t = 0 reference point
   Vec3 velocity = Vec3::Zero();
   Mat3 rotation = Mat3::Identity();
-};
-
-/// One crack inserted by the cut loop, for log.txt.
-struct CutRecord {
-  int layer = 0;
-  Vec2 point = Vec2::Zero();       ///< the cracked node's material point, m
-  Vec2 direction = Vec2::UnitX();  ///< crack direction in material space
-  double ratio = 0.0;              ///< eigenvalue over threshold when it cracked
 };
 
 struct FrameStats {

@@ -1,4 +1,4 @@
-#include "lamina/sim/keyframes.hpp"
+#include "lamina/physics/keyframes.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,0 +1,204 @@
+#include "lamina/fracture/cut_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <utility>
+
+#include "lamina/fracture/node_tests.hpp"
+#include "lamina/fracture/stress_relaxation.hpp"
+
+namespace lamina {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+/// Every node's ratio, kept from one cut to the next: after a cut only the nodes at the
+/// vertices it touched and those beside the nodes relaxation moved are tested again
+/// (`stale`); the others would give the same test bit for bit. Only the ratios are kept (a
+/// whole test is 21 times the size, and a cut carries them all over to the new numbering),
+/// exact where they reach 1 and otherwise perhaps a bound below 1 (screened_ratio); the node
+/// that cuts is tested again whole.
+struct KeptRatios {
+  std::vector<std::vector<double>> ratio;  ///< per layer and node
+  std::vector<std::vector<char>> stale;    ///< per layer and node: to be tested again
+};
+
+/// Every node of every layer tested.
+KeptRatios test_all(const SheetData& sheet, FractureOptions::Criterion criterion) {
+  const std::size_t num_layers = sheet.layers.size();
+  KeptRatios kept{std::vector<std::vector<double>>(num_layers),
+                  std::vector<std::vector<char>>(num_layers)};
+  for (std::size_t l = 0; l < num_layers; ++l) {
+    kept.ratio[l] = cut_ratios(sheet, static_cast<int>(l), criterion);
+    kept.stale[l].assign(kept.ratio[l].size(), 0);
+  }
+  return kept;
+}
+
+/// Tests again the nodes flagged stale, clearing the flags.
+void retest_stale(const SheetData& sheet, FractureOptions::Criterion criterion, KeptRatios& kept) {
+  for (std::size_t l = 0; l < sheet.layers.size(); ++l) {
+    for (int n = 0; n < sheet.layers[l].num_nodes(); ++n) {
+      if (!kept.stale[l][static_cast<std::size_t>(n)]) continue;
+      kept.ratio[l][static_cast<std::size_t>(n)] =
+          cut_ratio(sheet, static_cast<int>(l), n, criterion);
+      kept.stale[l][static_cast<std::size_t>(n)] = 0;
+    }
+  }
+}
+
+/// After a topology change: the ratios of the nodes that continue (sheet.kept) move to their
+/// new numbers; the others, and the ones still stale, are flagged to be tested again.
+void carry_ratios_over(const SheetData& sheet, KeptRatios& kept) {
+  for (std::size_t l = 0; l < sheet.layers.size(); ++l) {
+    const auto nn = static_cast<std::size_t>(sheet.layers[l].num_nodes());
+    if (sheet.kept.empty()) {  // the sheet was built again: every node is tested again
+      kept.ratio[l].assign(nn, 0.0);
+      kept.stale[l].assign(nn, 1);
+      continue;
+    }
+    std::vector<double> carried(nn, 0.0);
+    std::vector<char> again(nn, 1);
+    for (std::size_t n = 0; n < nn; ++n) {
+      const int o = sheet.kept[l][n];
+      if (o < 0 || kept.stale[l][static_cast<std::size_t>(o)]) continue;
+      carried[n] = kept.ratio[l][static_cast<std::size_t>(o)];
+      again[n] = 0;
+    }
+    kept.ratio[l] = std::move(carried);
+    kept.stale[l] = std::move(again);
+  }
+}
+
+/// The node with the largest ratio over 1 among those not refused, over all layers; layer −1
+/// when there is none.
+std::pair<int, int> strongest_node(const SheetData& sheet, const KeptRatios& kept,
+                                   const std::set<std::pair<int, std::int64_t>>& refused) {
+  int best_layer = -1, best_node = -1;
+  double best_ratio = 0.0;
+  for (int l = 0; l < static_cast<int>(sheet.layers.size()); ++l) {
+    const auto lu = static_cast<std::size_t>(l);
+    for (int n = 0; n < sheet.layers[lu].num_nodes(); ++n) {
+      const double r = kept.ratio[lu][static_cast<std::size_t>(n)];
+      if (!(r > 1.0) || !(r > best_ratio)) continue;
+      const int v = sheet.layers[lu].node_vertex[static_cast<std::size_t>(n)];
+      if (refused.count({l, sheet.mesh.vertex_id[static_cast<std::size_t>(v)]})) continue;
+      best_ratio = r;
+      best_layer = l;
+      best_node = n;
+    }
+  }
+  return {best_layer, best_node};
+}
+
+/// The cut ops of a node's crack in `layer`: the used halves of the line through it, each
+/// long enough not to snap back onto the node. Empty when a half runs too close to a
+/// constraint at the vertex (no back-cracking) or no half is used.
+std::vector<TopologyOp> crack_ops(const NodeFracture& test, int layer,
+                                  const FractureOptions& options) {
+  const double min_angle = options.min_crack_angle_deg * M_PI / 180.0;
+  std::vector<TopologyOp> ops;
+  for (const CrackRay& ray : test.path.ray) {
+    if (!ray.used) continue;
+    if (ray.constraint_angle < min_angle || !(ray.reach > options.min_vertex_distance)) return {};
+    TopologyOp op;
+    op.kind = TopologyOp::Kind::Cut;
+    op.a = test.path.origin;
+    op.b = ray.end;
+    op.mask = 1u << layer;
+    op.snap = std::max(options.min_vertex_distance, options.snap_fraction * ray.reach);
+    ops.push_back(op);
+  }
+  return ops;
+}
+
+/// The faces at a node that relaxation moved (`free`, |N|) have other stresses: their nodes
+/// in `layer` are flagged to be tested again.
+void mark_moved_faces(const SheetData& sheet, int layer, const std::vector<char>& free,
+                      KeptRatios& kept) {
+  const auto l = static_cast<std::size_t>(layer);
+  const int off = sheet.model.node_offset[l];
+  const auto nf = static_cast<std::size_t>(sheet.mesh.num_faces());
+  for (std::size_t f = 0; f < nf; ++f) {
+    const auto& en = sheet.model.elements[l * nf + f].nodes;
+    if (!free[static_cast<std::size_t>(en[0])] && !free[static_cast<std::size_t>(en[1])] &&
+        !free[static_cast<std::size_t>(en[2])])
+      continue;
+    for (int n : en) kept.stale[l][static_cast<std::size_t>(n - off)] = 1;
+  }
+}
+
+/// Relaxation (paper Eq. 3) of the crack just cut in `layer` through the vertices `ids`.
+void relax_cut(SheetData& sheet, const Scene& scene, int layer,
+               const std::vector<std::int64_t>& ids, KeptRatios& kept, CutLoopReport& report) {
+  const std::vector<char> free = relaxation_nodes(sheet.mesh, sheet.model, sheet.held.pinned, layer,
+                                                  ids, scene.fracture.relaxation_radius);
+  RelaxOptions options;
+  options.dt = scene.time.dt();
+  report.relax_iterations += relax_stress(sheet.model, free, sheet.state.x, options).pcg_iterations;
+  mark_moved_faces(sheet, layer, free, kept);
+}
+
+}  // namespace
+
+CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene) {
+  const FractureOptions& options = scene.fracture;
+  CutLoopReport report;
+  // Nodes refused this frame (a cut too close to a constraint), by layer and material vertex.
+  std::set<std::pair<int, std::int64_t>> refused;
+  auto refuse = [&](int layer, std::int64_t id, RefusedNode::Reason reason) {
+    refused.insert({layer, id});
+    report.refused.push_back({layer, id, reason, static_cast<int>(report.cuts.size())});
+  };
+  auto t_step = Clock::now();
+  KeptRatios kept = test_all(sheet, options.criterion);
+  report.tests_ms += ms_since(t_step);
+  while (static_cast<int>(report.cuts.size()) < options.max_cuts_per_frame) {
+    t_step = Clock::now();
+    retest_stale(sheet, options.criterion, kept);
+    const auto [layer, node] = strongest_node(sheet, kept, refused);
+    if (layer < 0) {
+      report.tests_ms += ms_since(t_step);
+      break;
+    }
+    const NodeFracture best = node_test(sheet, layer, node, options.criterion);
+    report.tests_ms += ms_since(t_step);
+
+    const auto l = static_cast<std::size_t>(layer);
+    const int vertex = sheet.layers[l].node_vertex[static_cast<std::size_t>(node)];
+    const std::int64_t vertex_id = sheet.mesh.vertex_id[static_cast<std::size_t>(vertex)];
+    const std::vector<TopologyOp> ops = crack_ops(best, layer, options);
+    if (ops.empty()) {
+      refuse(layer, vertex_id, RefusedNode::Reason::NearConstraint);
+      continue;
+    }
+    // A cut whose path snapped onto cuts already there (its end within the snap distance of
+    // a vertex the crack has passed) separates nothing: the node's wedge is not split. It is
+    // not counted, and the node is skipped for the rest of the frame as a refused one.
+    const int nodes_before = sheet.layers[l].num_nodes();
+    t_step = Clock::now();
+    const std::vector<std::int64_t> ids = change_topology(sheet, scene, ops);
+    report.changed = true;
+    carry_ratios_over(sheet, kept);
+    report.topology_ms += ms_since(t_step);
+    if (sheet.layers[l].num_nodes() == nodes_before) {
+      refuse(layer, vertex_id, RefusedNode::Reason::SeparatesNothing);
+      continue;
+    }
+    report.cuts.push_back({layer, best.path.origin, best.path.direction, best.ratio,
+                           sheet.layers[l].num_nodes() - nodes_before});
+    if (!options.relaxation) continue;
+    t_step = Clock::now();
+    relax_cut(sheet, scene, layer, ids, kept, report);
+    report.relax_ms += ms_since(t_step);
+  }
+  return report;
+}
+
+}  // namespace lamina

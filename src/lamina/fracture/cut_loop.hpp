@@ -1,0 +1,57 @@
+#pragma once
+/// Algorithm 1's cut loop (paper §6, docs/fracture.md): the node whose fracture test exceeds
+/// its threshold by the most cracks, its crack is cut into the material triangulation in its
+/// layer, the sheet is carried over to the new mesh, and the stress the cut released is
+/// relaxed (stress_relaxation.hpp); then the next strongest node, until none is over or the
+/// frame's cap is reached. A node whose crack would run too close to a constraint at its
+/// vertex (back-cracking), or whose cut separates nothing, is refused for the rest of the
+/// loop. Between cuts only the nodes the last cut and its relaxation touched are tested again.
+#include <cstdint>
+#include <vector>
+
+#include "lamina/core/types.hpp"
+#include "lamina/fracture/sheet.hpp"
+#include "lamina/scene/scene.hpp"
+
+namespace lamina {
+
+/// One crack inserted by the cut loop, for log.txt.
+struct CutRecord {
+  int layer = 0;
+  Vec2 point = Vec2::Zero();       ///< the cracked node's material point, m
+  Vec2 direction = Vec2::UnitX();  ///< crack direction in material space
+  double ratio = 0.0;              ///< eigenvalue over threshold when it cracked
+  int nodes_added = 0;             ///< nodes its layer gained (at least 1: it split a wedge)
+};
+
+/// A node the loop refused, by layer and the stable id of its material vertex.
+struct RefusedNode {
+  enum class Reason {
+    NearConstraint,   ///< its crack would leave the vertex too close to a constraint there
+    SeparatesNothing  ///< its cut snapped onto cuts already there and split no wedge
+  };
+  int layer = 0;
+  std::int64_t vertex_id = -1;
+  Reason reason = Reason::NearConstraint;
+  int after_cuts = 0;  ///< the cracks inserted before it was refused
+};
+
+/// What one run of the cut loop did.
+struct CutLoopReport {
+  std::vector<CutRecord> cuts;       ///< the cracks inserted, in order
+  std::vector<RefusedNode> refused;  ///< in the order they were refused
+  /// The sheet's topology changed (also when a cut separated nothing and was not counted).
+  bool changed = false;
+  int relax_iterations = 0;  ///< PCG iterations of the relaxations
+  /// Time in the nodes' fracture tests, the topology changes (insertion, the sheet's update,
+  /// state transfer) and the relaxations, ms.
+  double tests_ms = 0.0, topology_ms = 0.0, relax_ms = 0.0;
+};
+
+/// Runs the cut loop on `sheet` under scene.fracture until no node is over its threshold or
+/// fracture.max_cuts_per_frame cracks were inserted. Relaxation (fracture.relaxation) frees
+/// the new crack's nodes in its layer, and with fracture.relaxation_radius those within that
+/// material distance of it; its inertia term uses the scene's Δt.
+CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene);
+
+}  // namespace lamina
