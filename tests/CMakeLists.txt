@@ -91,6 +91,11 @@ foreach(t test_app test_app_slow)
   endif()
 endforeach()
 
+# The modules include only the layers below them (docs/architecture.md).
+add_test(NAME layers.ModulesIncludeOnlyTheLayersBelow
+         COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/check-layers ${CMAKE_SOURCE_DIR}/src/lamina)
+set_tests_properties(layers.ModulesIncludeOnlyTheLayersBelow PROPERTIES LABELS fast TIMEOUT 60)
+
 # libFuzzer on the scene parser for a bounded time. The script builds the fuzzer with clang
 # (the suite itself may use g++), so the timeout covers a build from scratch as well.
 add_test(NAME fuzz.scene_parser COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz-scene 30)

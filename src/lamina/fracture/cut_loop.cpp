@@ -83,11 +83,11 @@ std::pair<int, int> strongest_node(const SheetData& sheet, const KeptRatios& kep
   int best_layer = -1, best_node = -1;
   double best_ratio = 0.0;
   for (int l = 0; l < static_cast<int>(sheet.layers.size()); ++l) {
-    const auto lu = static_cast<std::size_t>(l);
-    for (int n = 0; n < sheet.layers[lu].num_nodes(); ++n) {
-      const double r = kept.ratio[lu][static_cast<std::size_t>(n)];
+    const auto layer = static_cast<std::size_t>(l);
+    for (int n = 0; n < sheet.layers[layer].num_nodes(); ++n) {
+      const double r = kept.ratio[layer][static_cast<std::size_t>(n)];
       if (!(r > 1.0) || !(r > best_ratio)) continue;
-      const int v = sheet.layers[lu].node_vertex[static_cast<std::size_t>(n)];
+      const int v = sheet.layers[layer].node_vertex[static_cast<std::size_t>(n)];
       if (refused.count({l, sheet.mesh.vertex_id[static_cast<std::size_t>(v)]})) continue;
       best_ratio = r;
       best_layer = l;

@@ -1,5 +1,7 @@
 #include "lamina/geometry/topology_op.hpp"
 
+#include "lamina/geometry/triangulation.hpp"
+
 namespace lamina {
 
 RefineOptions refine_options(const TopologyOp& op) {

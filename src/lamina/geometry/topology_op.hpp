@@ -7,9 +7,10 @@
 
 #include "lamina/core/types.hpp"
 #include "lamina/geometry/sizing_field.hpp"
-#include "lamina/geometry/triangulation.hpp"
 
 namespace lamina {
+
+struct RefineOptions;  // geometry/triangulation.hpp
 
 /// One topology change of the material triangulation, in the order they happened; replaying
 /// them on the scene's domain rebuilds the triangulation exactly.
