@@ -80,8 +80,10 @@ float ShadowMap::at(const Vec3& p) const {
   return static_cast<float>(c);
 }
 
-ShadowMap ground_shadow(const std::vector<Surface>& surfaces, const Ground& ground,
-                        const View& view, int texels) {
+namespace {
+
+/// The shadow map's plane frame (up, u, v) and its light direction, with no texels yet.
+ShadowMap shadow_frame(const Ground& ground, const View& view) {
   ShadowMap m;
   m.up = ground.up.norm() > 0 ? Vec3(ground.up.normalized()) : Vec3(0, 0, 1);
   m.u = (std::abs(m.up.x()) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0)).cross(m.up).normalized();
@@ -92,14 +94,20 @@ ShadowMap ground_shadow(const std::vector<Surface>& surfaces, const Ground& grou
   Vec3 side = key - key.dot(m.up) * m.up;
   side = side.norm() > 1e-9 ? Vec3(side.normalized()) : m.u;
   m.light = (std::cos(ground.tilt) * m.up + std::sin(ground.tilt) * side).normalized();
+  return m;
+}
 
-  // Every casting face, projected into plane coordinates, with its mean height.
-  struct Flat {
-    std::array<Vec2, 3> p;
-    double height;
-  };
+/// A casting face projected into plane coordinates, with its mean height.
+struct Flat {
+  std::array<Vec2, 3> p;
+  double height;
+};
+
+/// Every casting face above the ground, projected along the light into the plane of `m`;
+/// `box` grows to hold their corners.
+std::vector<Flat> flatten_casting_faces(const std::vector<Surface>& surfaces, const Ground& ground,
+                                        const ShadowMap& m, Eigen::AlignedBox2d& box) {
   std::vector<Flat> flats;
-  Eigen::AlignedBox2d box;
   const double lift = m.light.dot(m.up);
   for (const Surface& s : surfaces) {
     if (!s.casts_shadow) continue;
@@ -122,23 +130,13 @@ ShadowMap ground_shadow(const std::vector<Surface>& surfaces, const Ground& grou
       flats.push_back(fl);
     }
   }
-  if (flats.empty()) return m;
+  return flats;
+}
 
-  double mean_height = 0;
-  for (const Flat& fl : flats) mean_height += fl.height;
-  mean_height /= static_cast<double>(flats.size());
-  const double extent = std::max(box.sizes().maxCoeff(), 1e-6);
-  m.cell = extent / std::max(texels, 8);
-  const double penumbra = std::tan(ground.softness) * mean_height;  // half-width, m
-  const int radius = std::clamp(static_cast<int>(std::lround(0.5 * penumbra / m.cell)), 1, 48);
-  const int margin = 2 * radius + 2;
-  const Vec2 lo = box.min() - Vec2::Constant(margin * m.cell);
-  m.origin = ground.point + lo.x() * m.u + lo.y() * m.v;
-  m.nu = static_cast<int>(std::ceil(box.sizes().x() / m.cell)) + 2 * margin;
-  m.nv = static_cast<int>(std::ceil(box.sizes().y() / m.cell)) + 2 * margin;
-  std::vector<float> cov(static_cast<std::size_t>(m.nu) * static_cast<std::size_t>(m.nv), 0.0f);
-
-  // Coverage at texel centres, by the signs of the three edge functions.
+/// Marks the texels of `cov` (m.nu×m.nv, plane coordinates from `lo`) whose centres the
+/// faces cover, by the signs of the three edge functions.
+void cover_texels(const std::vector<Flat>& flats, const Vec2& lo, const ShadowMap& m,
+                  std::vector<float>& cov) {
   for (const Flat& fl : flats) {
     std::array<Vec2, 3> t;
     for (int k = 0; k < 3; ++k)
@@ -167,8 +165,11 @@ ShadowMap ground_shadow(const std::vector<Surface>& surfaces, const Ground& grou
         if (inside) cov[static_cast<std::size_t>(j) * m.nu + i] = 1.0f;
       }
   }
+}
 
-  // Two box blurs along each axis: a tent of half-width 2·radius, about the penumbra.
+/// Softens the coverage `cov` (m.nu×m.nv) by the penumbra: two box blurs of half-width
+/// `radius` along each axis, a tent of half-width 2·radius.
+void blur_coverage(const ShadowMap& m, int radius, std::vector<float>& cov) {
   std::vector<float> tmp(cov.size());
   auto blur = [&](bool along_u) {
     const int n = along_u ? m.nu : m.nv, lines = along_u ? m.nv : m.nu;
@@ -193,6 +194,34 @@ ShadowMap ground_shadow(const std::vector<Surface>& surfaces, const Ground& grou
     blur(true);
     blur(false);
   }
+}
+
+}  // namespace
+
+ShadowMap ground_shadow(const std::vector<Surface>& surfaces, const Ground& ground,
+                        const View& view, int texels) {
+  ShadowMap m = shadow_frame(ground, view);
+
+  Eigen::AlignedBox2d box;
+  const std::vector<Flat> flats = flatten_casting_faces(surfaces, ground, m, box);
+  if (flats.empty()) return m;
+
+  double mean_height = 0;
+  for (const Flat& fl : flats) mean_height += fl.height;
+  mean_height /= static_cast<double>(flats.size());
+  const double extent = std::max(box.sizes().maxCoeff(), 1e-6);
+  m.cell = extent / std::max(texels, 8);
+  const double penumbra = std::tan(ground.softness) * mean_height;  // half-width, m
+  const int radius = std::clamp(static_cast<int>(std::lround(0.5 * penumbra / m.cell)), 1, 48);
+  const int margin = 2 * radius + 2;
+  const Vec2 lo = box.min() - Vec2::Constant(margin * m.cell);
+  m.origin = ground.point + lo.x() * m.u + lo.y() * m.v;
+  m.nu = static_cast<int>(std::ceil(box.sizes().x() / m.cell)) + 2 * margin;
+  m.nv = static_cast<int>(std::ceil(box.sizes().y() / m.cell)) + 2 * margin;
+  std::vector<float> cov(static_cast<std::size_t>(m.nu) * static_cast<std::size_t>(m.nv), 0.0f);
+
+  cover_texels(flats, lo, m, cov);
+  blur_coverage(m, radius, cov);
   m.coverage = std::move(cov);
   return m;
 }
@@ -212,26 +241,36 @@ Color shade_face(const Color& base, const Vec3& n, const CameraLights& lights) {
   return (base * lights.at(n)).cwiseMin(1.0f);
 }
 
-Image draw_world(const WorldScene& scene, const Camera& camera, int width, int height,
-                 const WorldStyle& style) {
-  const View view(camera, width, height);
-  const CameraLights lights(view);
-  Rasterizer r(width, height, style.supersample, style.background);
+namespace {
 
-  // Background: a vertical gradient, one band per output row.
+/// Fills the image with the background: a vertical gradient, one band per output row.
+void draw_background(Rasterizer& r, int width, int height, const WorldStyle& style) {
   for (int y = 0; y < height; ++y) {
     const float t = height > 1 ? static_cast<float>(y) / static_cast<float>(height - 1) : 0.0f;
     r.fill_rect(0, y, width, y + 1, mix(style.background, style.background_bottom, t));
   }
+}
 
-  const double near = view.near_plane();
-  // A camera-space corner and what interpolates with it (its weights on the face's corners).
-  struct Corner {
-    Vec3 p;
-    Vec3 w;
-  };
-  auto draw_clipped = [&](const std::array<Vec3, 3>& cam, const Rasterizer::Shader* shade,
-                          const Color& color) {
+/// A camera-space corner and what interpolates with it (its weights on the face's corners).
+struct Corner {
+  Vec3 p;
+  Vec3 w;
+};
+
+/// What every part of the picture is drawn with: the rasterizer, the view and its lights,
+/// and the ground with its shadow (when the scene has a ground).
+struct Canvas {
+  Rasterizer& r;
+  const View& view;
+  const CameraLights& lights;
+  double near;
+  const std::optional<ShadowMap>& shadow;
+  const std::optional<Ground>& ground;
+
+  /// Draws a camera-space triangle clipped to the near plane, in `color` when `shade` is
+  /// null, else with `shade` taking weights on the triangle's corners.
+  void triangle(const std::array<Vec3, 3>& cam, const Rasterizer::Shader* shade,
+                const Color& color) const {
     std::array<Vec3, 4> poly;
     const int n = clip_near(cam, near, poly);
     if (n < 3) return;
@@ -265,117 +304,142 @@ Image draw_world(const WorldScene& scene, const Camera& camera, int width, int h
                       }),
                       Depth::Test);
     }
-  };
-  const double scale = height / 540.0;
-  auto draw_segment = [&](const Vec3& a, const Vec3& b, double width_px, const Color& color,
-                          double bias) {
+  }
+
+  /// Draws the world-space segment from `a` to `b`, clipped to the near plane.
+  void segment(const Vec3& a, const Vec3& b, double width_px, const Color& color,
+               double bias) const {
     Vec3 ca = view.to_camera(a), cb = view.to_camera(b);
     if (ca.z() < near && cb.z() < near) return;
     if (ca.z() < near) ca = ca + (near - ca.z()) / (cb.z() - ca.z()) * (cb - ca);
     if (cb.z() < near) cb = cb + (near - cb.z()) / (ca.z() - cb.z()) * (ca - cb);
     r.draw_line(view.project_camera(ca), view.project_camera(cb), width_px, color, Depth::Test,
                 bias);
-  };
+  }
 
+  /// The factor the ground's shadow puts on the light at `p` (1 without a ground).
+  float shade_factor(const Vec3& p) const {
+    return shadow ? 1.0f - ground->strength * shadow->at(p) : 1.0f;
+  }
+};
+
+/// Draws the ground: a square whose colour fades into the horizon with distance.
+void draw_ground(const Canvas& canvas) {
+  const View& view = canvas.view;
+  const Ground& g = *canvas.ground;
+  const Vec3 &up = canvas.shadow->up, &u = canvas.shadow->u, &v = canvas.shadow->v;
+  const std::array<Vec3, 4> q = {g.point + g.half_size * (-u - v), g.point + g.half_size * (u - v),
+                                 g.point + g.half_size * (u + v), g.point + g.half_size * (-u + v)};
+  const Vec3 facing = up.dot(view.eye() - g.point) >= 0 ? up : Vec3(-up);
+  const float light = canvas.lights.at(facing);
+  for (const auto& [i, j, k] : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{0, 2, 3}}) {
+    const Vec3 a = q[static_cast<std::size_t>(i)], b = q[static_cast<std::size_t>(j)],
+               c = q[static_cast<std::size_t>(k)];
+    const Rasterizer::Shader shade = [&](double wa, double wb, double wc) {
+      const Vec3 p = wa * a + wb * b + wc * c;
+      const double d = (p - g.point).norm();
+      const double t = std::clamp((d - g.fade_start) / (g.half_size - g.fade_start), 0.0, 1.0);
+      const float fade = static_cast<float>(t * t * (3.0 - 2.0 * t));
+      const Color lit = (g.color * (light * canvas.shade_factor(p))).cwiseMin(1.0f);
+      return mix(lit, g.horizon, fade);
+    };
+    canvas.triangle({view.to_camera(a), view.to_camera(b), view.to_camera(c)}, &shade,
+                    Color::Zero());
+  }
+}
+
+/// Draws a surface: the side facing the eye picks the colour; flat faces need no shader.
+/// A corner whose node normal is further than `crease` (a cosine) from the face normal shades
+/// flat.
+void draw_surface(const Canvas& canvas, const Surface& s, double crease) {
+  const View& view = canvas.view;
+  const CameraLights& lights = canvas.lights;
+  const bool textured = s.texture && !s.texture->empty() && s.uv.rows() == s.x.rows();
+  const bool shadowed = canvas.shadow && s.receives_shadow;
+  const Points3 normals = s.smooth ? vertex_normals(s.x, s.faces) : Points3();
+  for (Eigen::Index f = 0; f < s.faces.rows(); ++f) {
+    const Vec3 a = s.x.row(s.faces(f, 0)), b = s.x.row(s.faces(f, 1)), c = s.x.row(s.faces(f, 2));
+    Vec3 n = (b - a).cross(c - a);
+    const double len = n.norm();
+    if (!(len > 0)) continue;
+    n /= len;
+    const bool front = n.dot(view.eye() - (a + b + c) / 3.0) >= 0;
+    const std::array<Vec3, 3> cam = {view.to_camera(a), view.to_camera(b), view.to_camera(c)};
+    const Vec3 facing = front ? n : Vec3(-n);
+    const Color base =
+        front ? (s.face_colors.empty() ? s.front : s.face_colors[static_cast<std::size_t>(f)])
+              : s.back;
+    if (!textured && !s.smooth && !shadowed) {
+      canvas.triangle(cam, nullptr, shade_face(base, facing, lights));
+      continue;
+    }
+    // Corner normals, turned to the side the eye sees.
+    std::array<Vec3, 3> cn;
+    for (int k = 0; k < 3; ++k) {
+      Vec3 nk = s.smooth ? Vec3(normals.row(s.faces(f, k))) : n;
+      if (!(nk.dot(n) >= crease)) nk = n;
+      cn[static_cast<std::size_t>(k)] = front ? nk : Vec3(-nk);
+    }
+    const float flat_light = lights.at(facing);
+    const Vec2 ua = textured ? Vec2(s.uv.row(s.faces(f, 0))) : Vec2::Zero(),
+               ub = textured ? Vec2(s.uv.row(s.faces(f, 1))) : Vec2::Zero(),
+               uc = textured ? Vec2(s.uv.row(s.faces(f, 2))) : Vec2::Zero();
+    const Rasterizer::Shader shade = [&](double wa, double wb, double wc) {
+      Color col = base;
+      if (textured) {
+        col = s.texture->at(wa * ua + wb * ub + wc * uc);
+        if (!front) col = mix(col, s.back, s.back_tint);
+      }
+      float light = flat_light;
+      if (s.smooth) {
+        Vec3 ns = wa * cn[0] + wb * cn[1] + wc * cn[2];
+        const double l = ns.norm();
+        ns = l > 0 && ns.dot(facing) > 0 ? Vec3(ns / l) : facing;
+        light = lights.at(ns);
+      }
+      if (shadowed) light *= canvas.shade_factor(wa * a + wb * b + wc * c);
+      return Color((col * light).cwiseMin(1.0f));
+    };
+    canvas.triangle(cam, &shade, Color::Zero());
+  }
+}
+
+/// Draws the wireframe overlay: every edge once per face, darker than the surface.
+void draw_wireframes(const Canvas& canvas, const std::vector<Surface>& surfaces, double scale) {
+  for (const Surface& s : surfaces) {
+    if (!s.wireframe) continue;
+    const Color wire = s.front * 0.35f;
+    for (Eigen::Index f = 0; f < s.faces.rows(); ++f)
+      for (int k = 0; k < 3; ++k)
+        canvas.segment(s.x.row(s.faces(f, k)), s.x.row(s.faces(f, (k + 1) % 3)),
+                       std::max(0.5, 0.8 * scale), wire, kLineBias);
+  }
+}
+
+}  // namespace
+
+Image draw_world(const WorldScene& scene, const Camera& camera, int width, int height,
+                 const WorldStyle& style) {
+  const View view(camera, width, height);
+  const CameraLights lights(view);
+  Rasterizer r(width, height, style.supersample, style.background);
+  draw_background(r, width, height, style);
+
+  const double near = view.near_plane();
+  const double scale = height / 540.0;
   std::optional<ShadowMap> shadow;
   if (scene.ground) shadow = ground_shadow(scene.surfaces, *scene.ground, view);
-  auto shade_factor = [&](const Vec3& p) {
-    return shadow ? 1.0f - scene.ground->strength * shadow->at(p) : 1.0f;
-  };
+  const Canvas canvas{r, view, lights, near, shadow, scene.ground};
 
-  // The ground first: a square whose colour fades into the horizon with distance.
-  if (scene.ground && scene.ground->draw) {
-    const Ground& g = *scene.ground;
-    const Vec3 &up = shadow->up, &u = shadow->u, &v = shadow->v;
-    const std::array<Vec3, 4> q = {g.point + g.half_size * (-u - v),
-                                   g.point + g.half_size * (u - v), g.point + g.half_size * (u + v),
-                                   g.point + g.half_size * (-u + v)};
-    const Vec3 facing = up.dot(view.eye() - g.point) >= 0 ? up : Vec3(-up);
-    const float light = lights.at(facing);
-    for (const auto& [i, j, k] : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{0, 2, 3}}) {
-      const Vec3 a = q[static_cast<std::size_t>(i)], b = q[static_cast<std::size_t>(j)],
-                 c = q[static_cast<std::size_t>(k)];
-      const Rasterizer::Shader shade = [&](double wa, double wb, double wc) {
-        const Vec3 p = wa * a + wb * b + wc * c;
-        const double d = (p - g.point).norm();
-        const double t = std::clamp((d - g.fade_start) / (g.half_size - g.fade_start), 0.0, 1.0);
-        const float fade = static_cast<float>(t * t * (3.0 - 2.0 * t));
-        const Color lit = (g.color * (light * shade_factor(p))).cwiseMin(1.0f);
-        return mix(lit, g.horizon, fade);
-      };
-      draw_clipped({view.to_camera(a), view.to_camera(b), view.to_camera(c)}, &shade,
-                   Color::Zero());
-    }
-  }
-
-  // Surfaces: the side facing the eye picks the colour; flat faces need no shader.
+  // The ground first, then the surfaces, the wireframe and the lines over them.
+  if (scene.ground && scene.ground->draw) draw_ground(canvas);
   const double crease = std::cos(kCreaseDeg * M_PI / 180.0);
-  for (const Surface& s : scene.surfaces) {
-    const bool textured = s.texture && !s.texture->empty() && s.uv.rows() == s.x.rows();
-    const bool shadowed = shadow && s.receives_shadow;
-    const Points3 normals = s.smooth ? vertex_normals(s.x, s.faces) : Points3();
-    for (Eigen::Index f = 0; f < s.faces.rows(); ++f) {
-      const Vec3 a = s.x.row(s.faces(f, 0)), b = s.x.row(s.faces(f, 1)), c = s.x.row(s.faces(f, 2));
-      Vec3 n = (b - a).cross(c - a);
-      const double len = n.norm();
-      if (!(len > 0)) continue;
-      n /= len;
-      const bool front = n.dot(view.eye() - (a + b + c) / 3.0) >= 0;
-      const std::array<Vec3, 3> cam = {view.to_camera(a), view.to_camera(b), view.to_camera(c)};
-      const Vec3 facing = front ? n : Vec3(-n);
-      const Color base =
-          front ? (s.face_colors.empty() ? s.front : s.face_colors[static_cast<std::size_t>(f)])
-                : s.back;
-      if (!textured && !s.smooth && !shadowed) {
-        draw_clipped(cam, nullptr, shade_face(base, facing, lights));
-        continue;
-      }
-      // Corner normals, turned to the side the eye sees.
-      std::array<Vec3, 3> cn;
-      for (int k = 0; k < 3; ++k) {
-        Vec3 nk = s.smooth ? Vec3(normals.row(s.faces(f, k))) : n;
-        if (!(nk.dot(n) >= crease)) nk = n;
-        cn[static_cast<std::size_t>(k)] = front ? nk : Vec3(-nk);
-      }
-      const float flat_light = lights.at(facing);
-      const Vec2 ua = textured ? Vec2(s.uv.row(s.faces(f, 0))) : Vec2::Zero(),
-                 ub = textured ? Vec2(s.uv.row(s.faces(f, 1))) : Vec2::Zero(),
-                 uc = textured ? Vec2(s.uv.row(s.faces(f, 2))) : Vec2::Zero();
-      const Rasterizer::Shader shade = [&](double wa, double wb, double wc) {
-        Color col = base;
-        if (textured) {
-          col = s.texture->at(wa * ua + wb * ub + wc * uc);
-          if (!front) col = mix(col, s.back, s.back_tint);
-        }
-        float light = flat_light;
-        if (s.smooth) {
-          Vec3 ns = wa * cn[0] + wb * cn[1] + wc * cn[2];
-          const double l = ns.norm();
-          ns = l > 0 && ns.dot(facing) > 0 ? Vec3(ns / l) : facing;
-          light = lights.at(ns);
-        }
-        if (shadowed) light *= shade_factor(wa * a + wb * b + wc * c);
-        return Color((col * light).cwiseMin(1.0f));
-      };
-      draw_clipped(cam, &shade, Color::Zero());
-    }
-  }
-
-  // Wireframe overlay: every edge once per face, darker than the surface.
-  if (style.wireframe) {
-    for (const Surface& s : scene.surfaces) {
-      if (!s.wireframe) continue;
-      const Color wire = s.front * 0.35f;
-      for (Eigen::Index f = 0; f < s.faces.rows(); ++f)
-        for (int k = 0; k < 3; ++k)
-          draw_segment(s.x.row(s.faces(f, k)), s.x.row(s.faces(f, (k + 1) % 3)),
-                       std::max(0.5, 0.8 * scale), wire, kLineBias);
-    }
-  }
+  for (const Surface& s : scene.surfaces) draw_surface(canvas, s, crease);
+  if (style.wireframe) draw_wireframes(canvas, scene.surfaces, scale);
 
   for (const Segments& l : scene.lines)
     for (const auto& [a, b] : l.segments)
-      draw_segment(a, b, std::max(1.5, l.width_px * scale), l.color, kLineBias);
+      canvas.segment(a, b, std::max(1.5, l.width_px * scale), l.color, kLineBias);
 
   return r.resolve();
 }
