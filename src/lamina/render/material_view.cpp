@@ -38,41 +38,61 @@ Color separation_color(double r) {
 Color boundary_color() { return srgb8(20, 20, 24); }
 Color notch_color() { return srgb8(150, 40, 170); }
 
-Drawing material_view(const MaterialViewInput& in, int width, int height) {
-  Drawing d(width, height, srgb8(255, 255, 255));
-  const MaterialMesh& mesh = *in.mesh;
-  const double s = height / 540.0;  // line widths and text scale with the image
-  const double text_scale = std::max(1.0, std::round(2 * s));
-  const std::vector<Color> stroke = cut_stroke_colors(in.layer_colors);
-  const bool coloured = in.separation.size() == static_cast<std::size_t>(mesh.F.rows());
-  const double w = std::max(2.0, 4.0 * s);
-  const double casing = w + 2 * std::max(1.0, s);
+namespace {
 
-  // Legend entries, wrapped into as many rows as the width needs.
-  struct Entry {
-    Color outer;
-    int layer;  // -1: a plain line in `outer`
-    std::string label;
-  };
+/// A legend entry: a stroke sample and its label.
+struct Entry {
+  Color outer;
+  int layer;  // -1: a plain line in `outer`
+  std::string label;
+};
+
+/// The legend's entries: the boundary, the notches, then a cut per layer.
+std::vector<Entry> legend_entries(std::size_t layers) {
   std::vector<Entry> legend = {{boundary_color(), -1, "boundary"}, {notch_color(), -1, "notch"}};
-  for (std::size_t l = 0; l < stroke.size(); ++l)
+  for (std::size_t l = 0; l < layers; ++l)
     legend.push_back({boundary_color(), static_cast<int>(l), "cut in layer " + std::to_string(l)});
-  const double pad = 0.05 * std::min(width, height), sw = 7 * text_scale;
-  auto entry_width = [&](const Entry& e) {
-    return sw + 3 * text_scale + text_width(e.label, text_scale) + 8 * text_scale;
-  };
-  std::vector<int> row_of(legend.size(), 0);
+  return legend;
+}
+
+/// The width an entry takes in the legend, its stroke sample `sample_width` long.
+double entry_width(const Entry& e, double sample_width, double text_scale) {
+  return sample_width + 3 * text_scale + text_width(e.label, text_scale) + 8 * text_scale;
+}
+
+/// Wraps the legend into as many rows as `width` needs: fills each entry's row into `row_of`
+/// and returns the number of rows.
+int wrap_legend(const std::vector<Entry>& legend, double pad, double sample_width,
+                double text_scale, int width, std::vector<int>& row_of) {
+  row_of.assign(legend.size(), 0);
   int rows = 1;
   for (std::size_t i = 0, x = 0; i < legend.size(); ++i) {
-    const double ew = entry_width(legend[i]);
+    const double ew = entry_width(legend[i], sample_width, text_scale);
     if (x > 0 && pad + x + ew > width) ++rows, x = 0;
     row_of[i] = rows - 1;
     x += static_cast<std::size_t>(std::ceil(ew));
   }
-  const double row_h = (kLineHeight + 2) * text_scale;
-  const double header = (kLineHeight + 4) * text_scale, footer = rows * row_h + 6 * text_scale;
+  return rows;
+}
 
-  // Fit the material bounding box into the area between header and footer, v up.
+/// Where the material points land in the picture: the mesh's bounding box [lo, hi] scaled by
+/// `k` and placed at `offset`, v up.
+struct MaterialToPicture {
+  const MaterialMesh& mesh;
+  Eigen::Vector2d lo, hi;
+  double k;
+  P2 offset;
+
+  /// The picture point of vertex `v`.
+  P2 operator()(int v) const {
+    const P2 x = mesh.X.row(v).transpose();
+    return P2(offset.x() + k * (x.x() - lo.x()), offset.y() + k * (hi.y() - x.y()));
+  }
+};
+
+/// Fits the material bounding box into the area between header and footer, v up.
+MaterialToPicture fit_material(const MaterialMesh& mesh, int width, int height, double pad,
+                               double header, double footer) {
   Eigen::Vector2d lo(0, 0), hi(1, 1);
   if (mesh.X.rows() > 0) {
     lo = mesh.X.colwise().minCoeff().transpose();
@@ -82,16 +102,17 @@ Drawing material_view(const MaterialViewInput& in, int width, int height) {
   const double aw = width - 2 * pad, ah = height - header - footer - 2 * pad;
   const double k = std::max(1e-9, std::min(aw / ext.x(), ah / ext.y()));
   const P2 offset(0.5 * (width - k * ext.x()), header + pad + 0.5 * (ah - k * ext.y()));
-  auto map = [&](int v) {
-    const P2 x = mesh.X.row(v).transpose();
-    return P2(offset.x() + k * (x.x() - lo.x()), offset.y() + k * (hi.y() - x.y()));
-  };
+  return {mesh, lo, hi, k, offset};
+}
 
-  // Triangles, then every triangulation edge once as a hairline.
+/// Draws the triangles (coloured by `separation` when given, one value per face), then every
+/// triangulation edge once as a hairline.
+void draw_triangles(Drawing& d, const MaterialMesh& mesh, const MaterialToPicture& map,
+                    const std::vector<double>* separation, double s) {
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
     d.triangle(map(mesh.F(f, 0)), map(mesh.F(f, 1)), map(mesh.F(f, 2)),
-               coloured ? separation_color(in.separation[static_cast<std::size_t>(f)])
-                        : srgb8(240, 240, 236));
+               separation ? separation_color((*separation)[static_cast<std::size_t>(f)])
+                          : srgb8(240, 240, 236));
   std::set<std::pair<int, int>> edges;
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
     for (int c = 0; c < 3; ++c) {
@@ -100,9 +121,12 @@ Drawing material_view(const MaterialViewInput& in, int width, int height) {
     }
   const Color wire = srgb8(150, 150, 150);
   for (const auto& [a, b] : edges) d.line(map(a), map(b), std::max(0.5, 0.7 * s), wire);
+}
 
-  // Constrained edges: boundary first, then a dark casing under each cut so pale layer
-  // colours still read, then one stroke per cut layer, side by side across the edge.
+/// Draws the constrained edges: boundary first, then a dark casing under each cut so pale
+/// layer colours still read, then one stroke per cut layer, side by side across the edge.
+void draw_constrained_edges(Drawing& d, const MaterialMesh& mesh, const MaterialToPicture& map,
+                            const std::vector<Color>& stroke, double w, double casing) {
   for (const ConstrainedEdge& e : mesh.edges)
     if (e.kind == EdgeKind::Boundary) d.line(map(e.va), map(e.vb), w, boundary_color());
   for (int pass = 0; pass < 2; ++pass) {
@@ -130,6 +154,45 @@ Drawing material_view(const MaterialViewInput& in, int width, int height) {
       }
     }
   }
+}
+
+/// Draws a colour bar for the separation ratio from 0 to 1 at (x, y), where there is room
+/// before `width`.
+void draw_separation_bar(Drawing& d, double x, double y, double text_scale, int width,
+                         const Color& ink) {
+  const double bw = 40 * text_scale;
+  const std::string label = "sep/threshold 0..1";
+  if (x + bw + 3 * text_scale + text_width(label, text_scale) < width) {
+    for (int i = 0; i < 20; ++i)
+      d.rect(x + bw * i / 20, y, x + bw * (i + 1) / 20 + 0.5, y + kGlyphHeight * text_scale,
+             separation_color(i / 19.0));
+    d.text(x + bw + 3 * text_scale, y, label, text_scale, ink);
+  }
+}
+
+}  // namespace
+
+Drawing material_view(const MaterialViewInput& in, int width, int height) {
+  Drawing d(width, height, srgb8(255, 255, 255));
+  const MaterialMesh& mesh = *in.mesh;
+  const double s = height / 540.0;  // line widths and text scale with the image
+  const double text_scale = std::max(1.0, std::round(2 * s));
+  const std::vector<Color> stroke = cut_stroke_colors(in.layer_colors);
+  const bool coloured = in.separation.size() == static_cast<std::size_t>(mesh.F.rows());
+  const double w = std::max(2.0, 4.0 * s);
+  const double casing = w + 2 * std::max(1.0, s);
+
+  // Legend entries, wrapped into as many rows as the width needs.
+  const std::vector<Entry> legend = legend_entries(stroke.size());
+  const double pad = 0.05 * std::min(width, height), sw = 7 * text_scale;
+  std::vector<int> row_of;
+  const int rows = wrap_legend(legend, pad, sw, text_scale, width, row_of);
+  const double row_h = (kLineHeight + 2) * text_scale;
+  const double header = (kLineHeight + 4) * text_scale, footer = rows * row_h + 6 * text_scale;
+
+  const MaterialToPicture map = fit_material(mesh, width, height, pad, header, footer);
+  draw_triangles(d, mesh, map, coloured ? &in.separation : nullptr, s);
+  draw_constrained_edges(d, mesh, map, stroke, w, casing);
 
   // Title and legend.
   const Color ink = srgb8(30, 30, 30);
@@ -145,19 +208,11 @@ Drawing material_view(const MaterialViewInput& in, int width, int height) {
     if (e.layer >= 0)
       d.line(P2(x, ym), P2(x + sw, ym), w, stroke[static_cast<std::size_t>(e.layer)]);
     d.text(x + sw + 3 * text_scale, y, e.label, text_scale, ink);
-    x += entry_width(e);
+    x += entry_width(e, sw, text_scale);
   }
-  if (coloured) {
-    // A colour bar for the separation ratio from 0 to 1, where there is room.
-    const double bw = 40 * text_scale, y = height - footer + 3 * text_scale + row * row_h;
-    const std::string label = "sep/threshold 0..1";
-    if (x + bw + 3 * text_scale + text_width(label, text_scale) < width) {
-      for (int i = 0; i < 20; ++i)
-        d.rect(x + bw * i / 20, y, x + bw * (i + 1) / 20 + 0.5, y + kGlyphHeight * text_scale,
-               separation_color(i / 19.0));
-      d.text(x + bw + 3 * text_scale, y, label, text_scale, ink);
-    }
-  }
+  if (coloured)
+    draw_separation_bar(d, x, height - footer + 3 * text_scale + row * row_h, text_scale, width,
+                        ink);
   return d;
 }
 
