@@ -70,12 +70,9 @@ std::string InvariantReport::summary() const {
 
 namespace {
 
-void check_material_mesh_into(const MaterialMesh& mesh, int num_layers, double expected_area,
-                              Problems& bad) {
+/// Vertices: one stable id each, all distinct, finite coordinates.
+void check_vertices(const MaterialMesh& mesh, Problems& bad) {
   const int nv = mesh.num_vertices();
-  const int nf = mesh.num_faces();
-
-  // Vertices: one stable id each, all distinct, finite coordinates.
   if (mesh.vertex_id.size() != static_cast<std::size_t>(nv))
     bad.add("vertex_id has ", mesh.vertex_id.size(), " entries for ", nv, " vertices");
   std::vector<std::int64_t> ids = mesh.vertex_id;
@@ -84,8 +81,13 @@ void check_material_mesh_into(const MaterialMesh& mesh, int num_layers, double e
     if (ids[i] == ids[i - 1]) bad.add("stable id ", ids[i], " is used twice");
   for (int v = 0; v < nv; ++v)
     if (!mesh.X.row(v).allFinite()) bad.add("vertex ", v, " has a non-finite coordinate");
+}
 
-  // Faces: indices in range, three distinct vertices, counter-clockwise.
+/// Faces: indices in range, three distinct vertices, counter-clockwise; and every vertex on
+/// some face.
+void check_faces(const MaterialMesh& mesh, Problems& bad) {
+  const int nv = mesh.num_vertices();
+  const int nf = mesh.num_faces();
   std::vector<int> uses(static_cast<std::size_t>(std::max(nv, 0)), 0);
   for (int f = 0; f < nf; ++f) {
     bool in_range = true;
@@ -109,9 +111,12 @@ void check_material_mesh_into(const MaterialMesh& mesh, int num_layers, double e
   }
   for (int v = 0; v < nv; ++v)
     if (uses[v] == 0) bad.add("vertex ", v, " belongs to no face");
+}
 
-  // Edges: at most two faces, and two faces run along a shared edge in opposite directions.
-  const std::vector<EdgeSide> sides = sorted_edge_sides(mesh.F, nv);
+/// Edges: at most two faces, and two faces run along a shared edge in opposite directions.
+/// Returns the number of faces on each edge (lo, hi).
+std::map<std::pair<int, int>, int> check_edges(const MaterialMesh& mesh, Problems& bad) {
+  const std::vector<EdgeSide> sides = sorted_edge_sides(mesh.F, mesh.num_vertices());
   std::map<std::pair<int, int>, int> face_count;
   for (std::size_t i = 0; i < sides.size();) {
     std::size_t j = i;
@@ -127,8 +132,15 @@ void check_material_mesh_into(const MaterialMesh& mesh, int num_layers, double e
     }
     i = j;
   }
+  return face_count;
+}
 
-  // Constrained edges: real mesh edges, marks that fit the layers, face counts by kind.
+/// Constrained edges: real mesh edges (by `face_count`), marks that fit the layers, face
+/// counts by kind. Returns the index of each listed edge (lo, hi).
+std::map<std::pair<int, int>, int> check_constrained_edges(
+    const MaterialMesh& mesh, int num_layers, const std::map<std::pair<int, int>, int>& face_count,
+    Problems& bad) {
+  const int nv = mesh.num_vertices();
   const std::uint32_t layer_bits =
       num_layers >= 32 ? ~std::uint32_t{0} : ((std::uint32_t{1} << std::max(num_layers, 0)) - 1u);
   std::map<std::pair<int, int>, int> seen;
@@ -166,6 +178,17 @@ void check_material_mesh_into(const MaterialMesh& mesh, int num_layers, double e
       bad.add("constrained edge ", key.first, "-", key.second, " has an unknown kind");
     }
   }
+  return seen;
+}
+
+/// Every check of check_material_mesh, each problem found added to `bad`.
+void check_material_mesh_into(const MaterialMesh& mesh, int num_layers, double expected_area,
+                              Problems& bad) {
+  check_vertices(mesh, bad);
+  check_faces(mesh, bad);
+  const std::map<std::pair<int, int>, int> face_count = check_edges(mesh, bad);
+  const std::map<std::pair<int, int>, int> seen =
+      check_constrained_edges(mesh, num_layers, face_count, bad);
   // The mesh's border is exactly the outline and holes.
   for (const auto& [key, count] : face_count) {
     if (count != 1) continue;
@@ -181,17 +204,12 @@ void check_material_mesh_into(const MaterialMesh& mesh, int num_layers, double e
   }
 }
 
-void check_layer_topology_into(const MaterialMesh& mesh, const LayerTopology& topo, int layer,
-                               Problems& bad) {
+/// Ranges: nodes at valid vertices, corners at valid nodes of their own vertex, every node
+/// used. Returns whether every corner's node is in range.
+bool check_layer_ranges(const MaterialMesh& mesh, const LayerTopology& topo, Problems& bad) {
   const int nv = mesh.num_vertices();
   const int nf = mesh.num_faces();
   const int nn = topo.num_nodes();
-  if (topo.corner_node.rows() != nf) {
-    bad.add("corner_node has ", topo.corner_node.rows(), " rows for ", nf, " faces");
-    return;
-  }
-
-  // Ranges: nodes at valid vertices, corners at valid nodes of their own vertex.
   for (int n = 0; n < nn; ++n)
     if (topo.node_vertex[n] < 0 || topo.node_vertex[n] >= nv)
       bad.add("node ", n, " has vertex ", topo.node_vertex[n], ", outside [0, ", nv, ")");
@@ -212,10 +230,13 @@ void check_layer_topology_into(const MaterialMesh& mesh, const LayerTopology& to
     }
   for (int n = 0; n < nn; ++n)
     if (!used[n]) bad.add("node ", n, " is used by no face corner");
-  if (!ranges_ok) return;
+  return ranges_ok;
+}
 
-  // Marks: two faces across an edge not cut in this layer share both endpoint nodes.
-  const std::vector<EdgeSide> sides = sorted_edge_sides(mesh.F, nv);
+/// Marks: two faces across an edge not cut in this layer share both endpoint nodes.
+void check_layer_marks(const MaterialMesh& mesh, const LayerTopology& topo, int layer,
+                       Problems& bad) {
+  const std::vector<EdgeSide> sides = sorted_edge_sides(mesh.F, mesh.num_vertices());
   const ConstrainedEdgeLookup constrained(mesh.edges);
   auto node_at = [&](int f, int v) {
     for (int k = 0; k < 3; ++k)
@@ -232,9 +253,12 @@ void check_layer_topology_into(const MaterialMesh& mesh, const LayerTopology& to
         bad.add("faces ", s.face, " and ", t.face, " are joined across uncut edge ", s.lo, "-",
                 s.hi, " but have different nodes at vertex ", v);
   }
+}
 
-  // World mesh: no edge between two nodes with more than two faces, and each node's
-  // corners form one fan (connected through world edges at that node).
+/// World mesh: no edge between two nodes with more than two faces, and each node's
+/// corners form one fan (connected through world edges at that node).
+void check_layer_fans(const LayerTopology& topo, int layer, int nf, Problems& bad) {
+  const int nn = topo.num_nodes();
   std::vector<std::tuple<int, int, int, int>> world;  // (lo node, hi node, face, corner)
   for (int f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k) {
@@ -282,6 +306,20 @@ void check_layer_topology_into(const MaterialMesh& mesh, const LayerTopology& to
               ") has faces in more than one fan");
     }
   }
+}
+
+/// Every check of check_layer_topology, each problem found added to `bad`; the later checks
+/// only run when the arrays are in range.
+void check_layer_topology_into(const MaterialMesh& mesh, const LayerTopology& topo, int layer,
+                               Problems& bad) {
+  const int nf = mesh.num_faces();
+  if (topo.corner_node.rows() != nf) {
+    bad.add("corner_node has ", topo.corner_node.rows(), " rows for ", nf, " faces");
+    return;
+  }
+  if (!check_layer_ranges(mesh, topo, bad)) return;
+  check_layer_marks(mesh, topo, layer, bad);
+  check_layer_fans(topo, layer, nf, bad);
 }
 
 }  // namespace
