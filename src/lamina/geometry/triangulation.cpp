@@ -833,6 +833,115 @@ void collect_edges(const Cdtp& cdt,
             });
 }
 
+/// Sorts the in-domain faces of `cdt` into those still holding an old row of `previous`
+/// (`holder`, by row: the face has that row, and the vertices that row had: CGAL edits some
+/// faces in place) and those the edits made (`fresh`). A face out of the domain loses its row.
+void split_kept_and_fresh_faces(const Cdtp& cdt, const MaterialMesh& previous,
+                                std::vector<FaceHandle>& holder, std::vector<FaceHandle>& fresh) {
+  const int nf_old = previous.num_faces();
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    if (!f->is_in_domain()) {
+      f->info().row = -1;
+      continue;
+    }
+    const int r = f->info().row;
+    if (r >= 0 && r < nf_old && holder[static_cast<std::size_t>(r)] == FaceHandle()) {
+      const std::array<int, 3> t = face_rows(f);
+      if (t[0] >= 0 && t[0] == previous.F(r, 0) && t[1] == previous.F(r, 1) &&
+          t[2] == previous.F(r, 2)) {
+        holder[static_cast<std::size_t>(r)] = f;
+        continue;
+      }
+    }
+    fresh.push_back(f);
+  }
+}
+
+/// The vertices the `fresh` faces bring in, into `added` sorted by id. The vertices must be
+/// the old ones, all still on some face, and new ones with ids from `next_id` on: then the
+/// old rows stay and the new ones follow in id order, as a whole extraction would number
+/// them. Returns false otherwise (a vertex removed, one outside the domain brought in): then
+/// the mesh must be extracted whole.
+bool collect_added_vertices(const MaterialMesh& previous, const std::vector<FaceHandle>& holder,
+                            const std::vector<FaceHandle>& fresh, std::int64_t next_id,
+                            std::vector<VertexHandle>& added) {
+  const int nv_old = previous.num_vertices(), nf_old = previous.num_faces();
+  std::vector<char> on_face(static_cast<std::size_t>(nv_old), 0);
+  for (int r = 0; r < nf_old; ++r)
+    if (holder[static_cast<std::size_t>(r)] != FaceHandle())
+      for (int k = 0; k < 3; ++k) on_face[static_cast<std::size_t>(previous.F(r, k))] = 1;
+  constexpr int kCollected = -2;
+  for (const FaceHandle& f : fresh)
+    for (int k = 0; k < 3; ++k) {
+      const VertexHandle v = f->vertex(k);
+      const int row = v->info().row;
+      if (row >= nv_old) return false;
+      if (row >= 0) {
+        on_face[static_cast<std::size_t>(row)] = 1;
+      } else if (row != kCollected) {
+        if (v->info().value < next_id) return false;
+        v->info().row = kCollected;
+        added.push_back(v);
+      }
+    }
+  if (std::find(on_face.begin(), on_face.end(), 0) != on_face.end()) return false;
+  std::sort(added.begin(), added.end(), [](const VertexHandle& a, const VertexHandle& b) {
+    return a->info().value < b->info().value;
+  });
+  return true;
+}
+
+/// A mesh of `nv` vertices: those of `previous` in their rows, then the `added` ones, each
+/// given its new row.
+MaterialMesh mesh_with_added_vertices(const MaterialMesh& previous,
+                                      const std::vector<VertexHandle>& added, int nv) {
+  const int nv_old = previous.num_vertices();
+  MaterialMesh mesh;
+  mesh.X.resize(nv, 2);
+  mesh.X.topRows(nv_old) = previous.X;
+  mesh.vertex_id = previous.vertex_id;
+  for (std::size_t k = 0; k < added.size(); ++k) {
+    const int r = nv_old + static_cast<int>(k);
+    added[k]->info().row = r;
+    mesh.X(r, 0) = added[k]->point().x();
+    mesh.X(r, 1) = added[k]->point().y();
+    mesh.vertex_id.push_back(added[k]->info().value);
+  }
+  return mesh;
+}
+
+/// Fills the faces of `mesh`: the old rows of `previous` that stayed (`holder`), in their
+/// order, merged with the `fresh` faces sorted; each face's info gets its new row.
+void merge_face_rows(const MaterialMesh& previous, const std::vector<FaceHandle>& holder,
+                     const std::vector<FaceHandle>& fresh, MaterialMesh& mesh) {
+  const int nf_old = previous.num_faces();
+  std::vector<std::array<int, 4>> made(fresh.size());
+  for (std::size_t i = 0; i < fresh.size(); ++i) {
+    const std::array<int, 3> t = face_rows(fresh[i]);
+    made[i] = {t[0], t[1], t[2], static_cast<int>(i)};
+  }
+  std::sort(made.begin(), made.end());
+  const auto kept = static_cast<Eigen::Index>(std::count_if(
+      holder.begin(), holder.end(), [](const FaceHandle& f) { return f != FaceHandle(); }));
+  mesh.F.resize(kept + static_cast<Eigen::Index>(made.size()), 3);
+  int out = 0;
+  std::size_t a = 0;
+  const auto emit_made = [&] {
+    mesh.F.row(out) << made[a][0], made[a][1], made[a][2];
+    fresh[static_cast<std::size_t>(made[a][3])]->info().row = out++;
+    ++a;
+  };
+  for (int r = 0; r < nf_old; ++r) {
+    if (holder[static_cast<std::size_t>(r)] == FaceHandle()) continue;
+    const std::array<int, 3> old{previous.F(r, 0), previous.F(r, 1), previous.F(r, 2)};
+    while (a < made.size() && std::array<int, 3>{made[a][0], made[a][1], made[a][2]} < old)
+      emit_made();
+    mesh.F.row(out) = previous.F.row(r);
+    holder[static_cast<std::size_t>(r)]->info().row = out++;
+  }
+  while (a < made.size()) emit_made();
+}
+
 }  // namespace
 
 MaterialMesh Triangulation::extract() const {
@@ -903,93 +1012,21 @@ MaterialMesh Triangulation::extract_after(const MaterialMesh& previous, bool* lo
   if (!m.extracted.valid || m.extracted.vertices != nv_old || m.extracted.faces != nf_old)
     return extract();
 
-  // Every in-domain face is either still an old row (its row, and the vertices that row
-  // had: CGAL edits some faces in place) or one the edits made.
+  // Every in-domain face is either still an old row or one the edits made.
   std::vector<FaceHandle> holder(static_cast<std::size_t>(nf_old));
   std::vector<FaceHandle> fresh;
-  for (auto f = m.cdt.finite_faces_begin(); f != m.cdt.finite_faces_end(); ++f) {
-    if (!f->is_in_domain()) {
-      f->info().row = -1;
-      continue;
-    }
-    const int r = f->info().row;
-    if (r >= 0 && r < nf_old && holder[static_cast<std::size_t>(r)] == FaceHandle()) {
-      const std::array<int, 3> t = face_rows(f);
-      if (t[0] >= 0 && t[0] == previous.F(r, 0) && t[1] == previous.F(r, 1) &&
-          t[2] == previous.F(r, 2)) {
-        holder[static_cast<std::size_t>(r)] = f;
-        continue;
-      }
-    }
-    fresh.push_back(f);
-  }
+  split_kept_and_fresh_faces(m.cdt, previous, holder, fresh);
 
-  // The vertices must be the old ones, all still on some face, and new ones with larger ids
-  // than any of them: then the old rows stay and the new ones follow in id order, as a whole
-  // extraction would number them. Otherwise (a vertex removed, one outside the domain
-  // brought in) the mesh is extracted whole.
-  std::vector<char> on_face(static_cast<std::size_t>(nv_old), 0);
-  for (int r = 0; r < nf_old; ++r)
-    if (holder[static_cast<std::size_t>(r)] != FaceHandle())
-      for (int k = 0; k < 3; ++k) on_face[static_cast<std::size_t>(previous.F(r, k))] = 1;
-  constexpr int kCollected = -2;
+  // The old vertices keep their rows and the new ones follow in id order, unless an edit
+  // removed a vertex or brought one in from outside the domain.
   std::vector<VertexHandle> added;
-  for (const FaceHandle& f : fresh)
-    for (int k = 0; k < 3; ++k) {
-      const VertexHandle v = f->vertex(k);
-      const int row = v->info().row;
-      if (row >= nv_old) return extract();
-      if (row >= 0) {
-        on_face[static_cast<std::size_t>(row)] = 1;
-      } else if (row != kCollected) {
-        if (v->info().value < m.extracted.next_id) return extract();
-        v->info().row = kCollected;
-        added.push_back(v);
-      }
-    }
-  if (std::find(on_face.begin(), on_face.end(), 0) != on_face.end()) return extract();
-  std::sort(added.begin(), added.end(), [](const VertexHandle& a, const VertexHandle& b) {
-    return a->info().value < b->info().value;
-  });
+  if (!collect_added_vertices(previous, holder, fresh, m.extracted.next_id, added))
+    return extract();
   const int nv = nv_old + static_cast<int>(added.size());
-  MaterialMesh mesh;
-  mesh.X.resize(nv, 2);
-  mesh.X.topRows(nv_old) = previous.X;
-  mesh.vertex_id = previous.vertex_id;
-  for (std::size_t k = 0; k < added.size(); ++k) {
-    const int r = nv_old + static_cast<int>(k);
-    added[k]->info().row = r;
-    mesh.X(r, 0) = added[k]->point().x();
-    mesh.X(r, 1) = added[k]->point().y();
-    mesh.vertex_id.push_back(added[k]->info().value);
-  }
+  MaterialMesh mesh = mesh_with_added_vertices(previous, added, nv);
 
   // The old rows that stayed, in their order, merged with the new faces sorted.
-  std::vector<std::array<int, 4>> made(fresh.size());
-  for (std::size_t i = 0; i < fresh.size(); ++i) {
-    const std::array<int, 3> t = face_rows(fresh[i]);
-    made[i] = {t[0], t[1], t[2], static_cast<int>(i)};
-  }
-  std::sort(made.begin(), made.end());
-  const auto kept = static_cast<Eigen::Index>(std::count_if(
-      holder.begin(), holder.end(), [](const FaceHandle& f) { return f != FaceHandle(); }));
-  mesh.F.resize(kept + static_cast<Eigen::Index>(made.size()), 3);
-  int out = 0;
-  std::size_t a = 0;
-  const auto emit_made = [&] {
-    mesh.F.row(out) << made[a][0], made[a][1], made[a][2];
-    fresh[static_cast<std::size_t>(made[a][3])]->info().row = out++;
-    ++a;
-  };
-  for (int r = 0; r < nf_old; ++r) {
-    if (holder[static_cast<std::size_t>(r)] == FaceHandle()) continue;
-    const std::array<int, 3> old{previous.F(r, 0), previous.F(r, 1), previous.F(r, 2)};
-    while (a < made.size() && std::array<int, 3>{made[a][0], made[a][1], made[a][2]} < old)
-      emit_made();
-    mesh.F.row(out) = previous.F.row(r);
-    holder[static_cast<std::size_t>(r)]->info().row = out++;
-  }
-  while (a < made.size()) emit_made();
+  merge_face_rows(previous, holder, fresh, mesh);
 
   collect_edges(m.cdt, m.marks, mesh);
   m.extracted = {true, m.next_id, nv, mesh.num_faces()};
