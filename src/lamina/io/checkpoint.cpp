@@ -107,6 +107,82 @@ M get_points(Reader& r, int cols) {
   return m;
 }
 
+/// Bytes before the payload: the magic, the format version and the payload's size.
+constexpr std::size_t kHeadBytes = sizeof kMagic + sizeof(std::uint32_t) + sizeof(std::uint64_t);
+
+/// The checked size of a checkpoint's payload: the magic, the format version, the size and
+/// the checksum of `bytes` must all match, else it throws naming `where`.
+std::uint64_t checked_payload_size(const std::string& bytes, const std::string& where) {
+  auto fail = [&](const std::string& what) {
+    throw Error(ErrorKind::Io, where, "bad checkpoint: " + what);
+  };
+  if (bytes.size() < kHeadBytes + sizeof(std::uint64_t) ||
+      std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+    fail("not a lamina checkpoint");
+  std::uint32_t format;
+  std::uint64_t size, hash;
+  std::memcpy(&format, bytes.data() + sizeof kMagic, sizeof format);
+  std::memcpy(&size, bytes.data() + sizeof kMagic + sizeof format, sizeof size);
+  if (format != kCheckpointFormat)
+    fail("format version " + std::to_string(format) + ", this lamina reads " +
+         std::to_string(kCheckpointFormat));
+  if (size != bytes.size() - kHeadBytes - sizeof hash) fail("torn (size does not match)");
+  std::memcpy(&hash, bytes.data() + kHeadBytes + size, sizeof hash);
+  if (hash != fnv1a64(std::string_view(bytes).substr(kHeadBytes, size)))
+    fail("corrupt (checksum does not match)");
+  return size;
+}
+
+/// One topology change, as encode_checkpoint writes it.
+TopologyOp read_topology_op(Reader& r) {
+  TopologyOp op;
+  const auto kind = r.pod<std::uint8_t>();
+  if (kind > static_cast<std::uint8_t>(TopologyOp::Kind::Coarsen))
+    r.fail("unknown topology change");
+  op.kind = static_cast<TopologyOp::Kind>(kind);
+  op.max_edge = r.pod<double>();
+  op.shape_bound_b = r.pod<double>();
+  op.sizing.h_max = r.pod<double>();
+  op.sizing.h_min = r.pod<double>();
+  op.sizing.gradation = r.pod<double>();
+  const std::vector<double> seeds = r.raw<double>();
+  if (seeds.size() % 2 != 0) r.fail("odd seed array");
+  for (std::size_t i = 0; i < seeds.size(); i += 2)
+    op.sizing.seeds.emplace_back(seeds[i], seeds[i + 1]);
+  op.a = r.fixed<Vec2>();
+  op.b = r.fixed<Vec2>();
+  op.mask = r.pod<std::uint32_t>();
+  op.snap = r.pod<double>();
+  op.candidates = r.raw<std::int64_t>();
+  return op;
+}
+
+/// The material mesh (positions, faces, stable ids, constrained edges), as encode_checkpoint
+/// writes it.
+MaterialMesh read_material_mesh(Reader& r) {
+  MaterialMesh mesh;
+  mesh.X = get_points<Points2>(r, 2);
+  const auto faces = r.pod<std::int64_t>();
+  const std::vector<int> F = r.raw<int>();
+  if (faces < 0 || F.size() % 3 != 0 || F.size() / 3 != static_cast<std::uint64_t>(faces))
+    r.fail("face array size mismatch");
+  mesh.F.resize(faces, 3);
+  copy_bytes(mesh.F.data(), F.data(), F.size() * sizeof(int));
+  mesh.vertex_id = r.raw<std::int64_t>();
+  const auto edges = r.pod<std::uint64_t>();
+  for (std::uint64_t k = 0; k < edges; ++k) {
+    ConstrainedEdge e;
+    e.va = r.pod<std::int32_t>();
+    e.vb = r.pod<std::int32_t>();
+    e.layer_mask = r.pod<std::uint32_t>();
+    const auto kind = r.pod<std::uint8_t>();
+    if (kind > static_cast<std::uint8_t>(EdgeKind::PreCut)) r.fail("unknown edge kind");
+    e.kind = static_cast<EdgeKind>(kind);
+    mesh.edges.push_back(e);
+  }
+  return mesh;
+}
+
 }  // namespace
 
 std::string encode_checkpoint(const CheckpointData& c) {
@@ -167,26 +243,9 @@ std::string encode_checkpoint(const CheckpointData& c) {
 }
 
 CheckpointData decode_checkpoint(const std::string& bytes, const std::string& where) {
-  auto fail = [&](const std::string& what) {
-    throw Error(ErrorKind::Io, where, "bad checkpoint: " + what);
-  };
-  const std::size_t head = sizeof kMagic + sizeof(std::uint32_t) + sizeof(std::uint64_t);
-  if (bytes.size() < head + sizeof(std::uint64_t) ||
-      std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
-    fail("not a lamina checkpoint");
-  std::uint32_t format;
-  std::uint64_t size, hash;
-  std::memcpy(&format, bytes.data() + sizeof kMagic, sizeof format);
-  std::memcpy(&size, bytes.data() + sizeof kMagic + sizeof format, sizeof size);
-  if (format != kCheckpointFormat)
-    fail("format version " + std::to_string(format) + ", this lamina reads " +
-         std::to_string(kCheckpointFormat));
-  if (size != bytes.size() - head - sizeof hash) fail("torn (size does not match)");
-  std::memcpy(&hash, bytes.data() + head + size, sizeof hash);
-  if (hash != fnv1a64(std::string_view(bytes).substr(head, size)))
-    fail("corrupt (checksum does not match)");
+  const std::uint64_t size = checked_payload_size(bytes, where);
 
-  Reader r(bytes, head, head + size, where);
+  Reader r(bytes, kHeadBytes, kHeadBytes + size, where);
   CheckpointData c;
   c.lamina_version = r.str();
   c.scene_hash = r.str();
@@ -195,47 +254,8 @@ CheckpointData decode_checkpoint(const std::string& bytes, const std::string& wh
   c.substeps_done = r.pod<std::int64_t>();
   for (auto& s : c.rng) s = r.pod<std::uint64_t>();
   const auto ops = r.pod<std::uint64_t>();
-  for (std::uint64_t k = 0; k < ops; ++k) {
-    TopologyOp op;
-    const auto kind = r.pod<std::uint8_t>();
-    if (kind > static_cast<std::uint8_t>(TopologyOp::Kind::Coarsen))
-      r.fail("unknown topology change");
-    op.kind = static_cast<TopologyOp::Kind>(kind);
-    op.max_edge = r.pod<double>();
-    op.shape_bound_b = r.pod<double>();
-    op.sizing.h_max = r.pod<double>();
-    op.sizing.h_min = r.pod<double>();
-    op.sizing.gradation = r.pod<double>();
-    const std::vector<double> seeds = r.raw<double>();
-    if (seeds.size() % 2 != 0) r.fail("odd seed array");
-    for (std::size_t i = 0; i < seeds.size(); i += 2)
-      op.sizing.seeds.emplace_back(seeds[i], seeds[i + 1]);
-    op.a = r.fixed<Vec2>();
-    op.b = r.fixed<Vec2>();
-    op.mask = r.pod<std::uint32_t>();
-    op.snap = r.pod<double>();
-    op.candidates = r.raw<std::int64_t>();
-    c.topology.push_back(std::move(op));
-  }
-  c.mesh.X = get_points<Points2>(r, 2);
-  const auto faces = r.pod<std::int64_t>();
-  const std::vector<int> F = r.raw<int>();
-  if (faces < 0 || F.size() % 3 != 0 || F.size() / 3 != static_cast<std::uint64_t>(faces))
-    r.fail("face array size mismatch");
-  c.mesh.F.resize(faces, 3);
-  copy_bytes(c.mesh.F.data(), F.data(), F.size() * sizeof(int));
-  c.mesh.vertex_id = r.raw<std::int64_t>();
-  const auto edges = r.pod<std::uint64_t>();
-  for (std::uint64_t k = 0; k < edges; ++k) {
-    ConstrainedEdge e;
-    e.va = r.pod<std::int32_t>();
-    e.vb = r.pod<std::int32_t>();
-    e.layer_mask = r.pod<std::uint32_t>();
-    const auto kind = r.pod<std::uint8_t>();
-    if (kind > static_cast<std::uint8_t>(EdgeKind::PreCut)) r.fail("unknown edge kind");
-    e.kind = static_cast<EdgeKind>(kind);
-    c.mesh.edges.push_back(e);
-  }
+  for (std::uint64_t k = 0; k < ops; ++k) c.topology.push_back(read_topology_op(r));
+  c.mesh = read_material_mesh(r);
   c.x = get_points<Points3>(r, 3);
   c.v = get_points<Points3>(r, 3);
   c.springs_alive = r.raw<std::uint8_t>();
