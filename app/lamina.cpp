@@ -75,6 +75,169 @@ int info(const std::filesystem::path& out) {
   return 0;
 }
 
+/// `lamina run`'s options, bound to the command line.
+struct RunCommand {
+  CLI::App* subcommand = nullptr;
+  lamina::RunRequest request;
+  std::string scene_path, out, progress = "auto";
+  int frames = 0;
+  std::uint64_t seed = 0;
+  int checkpoint_every = -1;
+};
+
+/// Declares `lamina run` and its options.
+void add_run_command(CLI::App& app, RunCommand& command) {
+  lamina::RunRequest& request = command.request;
+  auto* run = command.subcommand =
+      app.add_subcommand("run", "simulate a scene into an output folder");
+  run->add_option("scene", command.scene_path, "scene file (JSON)")->required();
+  run->add_option("-o,--out", command.out, "output folder (default out/<scene name>)");
+  run->add_option("--frames", command.frames, "number of frames (overrides time.frames)")
+      ->check(CLI::PositiveNumber);
+  run->add_option("--threads", request.threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--seed", command.seed, "random seed (overrides the scene's)");
+  run->add_option("--set", request.overrides, "override a scene field: PATH=VALUE (repeatable)");
+  run->add_option("--progress", command.progress, "progress on stderr")
+      ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}));
+  run->add_flag("--force", request.force, "replace an existing output folder");
+  run->add_option("--checkpoint-every", command.checkpoint_every,
+                  "write a checkpoint every K frames (overrides output.checkpoint_every)")
+      ->check(CLI::PositiveNumber);
+}
+
+/// Runs `lamina run`: simulates the scene, then reports how it went.
+int run_command(RunCommand& command, lamina::Verbosity verbosity, bool quiet, int argc,
+                char** argv) {
+  lamina::RunRequest& request = command.request;
+  request.verbosity = verbosity;
+  request.scene_path = command.scene_path;
+  if (!command.out.empty()) request.out = command.out;
+  if (command.frames > 0) request.frames = command.frames;
+  if (command.subcommand->count("--seed")) request.seed = command.seed;
+  if (command.checkpoint_every >= 0) request.checkpoint_every = command.checkpoint_every;
+  request.progress = progress_mode(command.progress);
+  request.argv.assign(argv, argv + argc);
+  request.interrupt = watch_signals();
+  return report(lamina::run_scene(request), quiet);
+}
+
+/// `lamina resume`'s options, bound to the command line.
+struct ResumeCommand {
+  CLI::App* subcommand = nullptr;
+  lamina::ResumeRequest request;
+  std::string path, progress = "auto";
+  int frames = 0;
+};
+
+/// Declares `lamina resume` and its options.
+void add_resume_command(CLI::App& app, ResumeCommand& command) {
+  auto* resume = command.subcommand =
+      app.add_subcommand("resume", "continue a run from its newest valid checkpoint");
+  resume->add_option("out", command.path, "run folder")->required();
+  resume->add_option("--frames", command.frames, "run to this many frames (default: the run's)")
+      ->check(CLI::PositiveNumber);
+  resume->add_option("--threads", command.request.threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  resume->add_option("--progress", command.progress, "progress on stderr")
+      ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}));
+}
+
+/// Runs `lamina resume`: continues the run, then reports how it went.
+int resume_command(ResumeCommand& command, lamina::Verbosity verbosity, bool quiet, int argc,
+                   char** argv) {
+  lamina::ResumeRequest& request = command.request;
+  request.out = command.path;
+  request.verbosity = verbosity;
+  if (command.frames > 0) request.frames = command.frames;
+  request.progress = progress_mode(command.progress);
+  request.argv.assign(argv, argv + argc);
+  request.interrupt = watch_signals();
+  return report(lamina::resume_run(request), quiet);
+}
+
+/// `lamina validate`'s options, bound to the command line.
+struct ValidateCommand {
+  CLI::App* subcommand = nullptr;
+  std::string path;
+  std::vector<std::string> sets;
+};
+
+/// Declares `lamina validate` and its options.
+void add_validate_command(CLI::App& app, ValidateCommand& command) {
+  auto* validate = command.subcommand =
+      app.add_subcommand("validate", "check a scene and print it with every default filled in");
+  validate->add_option("scene", command.path, "scene file (JSON)")->required();
+  validate->add_option("--set", command.sets, "override a scene field: PATH=VALUE (repeatable)");
+}
+
+/// Runs `lamina validate`: prints the scene with every default filled in.
+int validate_command(const ValidateCommand& command) {
+  const lamina::Scene s = lamina::load_scene(command.path, command.sets);
+  std::cout << lamina::scene_to_json(s).dump(2) << "\n";
+  return 0;
+}
+
+/// `lamina render`'s options, bound to the command line.
+struct RenderCommand {
+  CLI::App* subcommand = nullptr;
+  std::string path, mp4, frames, camera;
+  lamina::render::RenderOptions options;
+  bool no_ground = false, no_cuts = false;
+};
+
+/// Declares `lamina render` and its options.
+void add_render_command(CLI::App& app, RenderCommand& command) {
+  lamina::render::RenderOptions& options = command.options;
+  auto* render = command.subcommand = app.add_subcommand(
+      "render", "render a run folder to PNG frames (and MP4), material views, plots");
+  render->add_option("out", command.path, "run folder")->required();
+  render->add_option("--mp4", command.mp4,
+                     "also encode the frames to this MP4 file (needs ffmpeg)");
+  render->add_option("--width", options.width, "image width in pixels")
+      ->check(CLI::Range(16, 8192));
+  render->add_option("--height", options.height, "image height in pixels")
+      ->check(CLI::Range(16, 8192));
+  render->add_option("--frames", command.frames, "frame range A:B (inclusive; A: and :B work too)");
+  render->add_option("--camera", command.camera, "camera eye:target[:fov], e.g. 0,-2,1:0,0,0:40");
+  render->add_flag("--material", options.material,
+                   "the material-space triangulation per frame (PNG and SVG)");
+  render->add_flag("--plot", options.plot,
+                   "plots of stats.jsonl (timings, triangles, energies, handle forces)");
+  render->add_flag("--wireframe", options.wireframe, "draw mesh edges over the shaded sheet");
+  render->add_flag("--no-ground", command.no_ground,
+                   "leave out the ground and the sheet's shadow on it");
+  render->add_flag("--no-cuts", command.no_cuts, "leave out the red strokes along cut edges");
+  render->add_option("--threads", options.threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+}
+
+/// Runs `lamina render`: renders the run folder as its options ask.
+int render_command(RenderCommand& command, bool quiet) {
+  lamina::render::RenderOptions& options = command.options;
+  if (!command.mp4.empty()) options.mp4 = command.mp4;
+  if (!command.frames.empty()) options.frames = lamina::render::parse_frame_range(command.frames);
+  if (!command.camera.empty()) options.camera = lamina::render::parse_camera(command.camera);
+  options.ground = !command.no_ground;
+  options.cuts = !command.no_cuts;
+  // Progress and warnings share stderr (render_run prints each warning once); -q
+  // silences both.
+  options.redraw_progress = ::isatty(2) != 0;
+  std::ostream discard(nullptr);  // no buffer: everything written is dropped
+  std::ostream& progress_out = quiet ? discard : std::cerr;
+  lamina::render::render_run(command.path, options, progress_out);
+  return 0;
+}
+
+/// Runs `lamina schema`: prints the scene reference, as JSON or as Markdown.
+int schema_command(bool markdown) {
+  if (markdown)
+    std::cout << lamina::scene_reference_markdown();
+  else
+    std::cout << lamina::scene_schema().dump(2) << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -87,67 +250,14 @@ int main(int argc, char** argv) {
   app.add_flag("-v,--verbose", verbose, "also print the run's log (info level) on stderr");
   app.add_flag("-q,--quiet", quiet, "print only errors: no progress, no warnings");
 
-  lamina::RunRequest req;
-  std::string scene_path, out, progress = "auto";
-  int frames = 0;
-  std::uint64_t seed = 0;
-  auto* run = app.add_subcommand("run", "simulate a scene into an output folder");
-  run->add_option("scene", scene_path, "scene file (JSON)")->required();
-  run->add_option("-o,--out", out, "output folder (default out/<scene name>)");
-  run->add_option("--frames", frames, "number of frames (overrides time.frames)")
-      ->check(CLI::PositiveNumber);
-  run->add_option("--threads", req.threads, "worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
-  run->add_option("--seed", seed, "random seed (overrides the scene's)");
-  run->add_option("--set", req.overrides, "override a scene field: PATH=VALUE (repeatable)");
-  run->add_option("--progress", progress, "progress on stderr")
-      ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}));
-  run->add_flag("--force", req.force, "replace an existing output folder");
-  int checkpoint_every = -1;
-  run->add_option("--checkpoint-every", checkpoint_every,
-                  "write a checkpoint every K frames (overrides output.checkpoint_every)")
-      ->check(CLI::PositiveNumber);
-
-  auto* resume = app.add_subcommand("resume", "continue a run from its newest valid checkpoint");
-  lamina::ResumeRequest rreq;
-  std::string resume_path, resume_progress = "auto";
-  int resume_frames = 0;
-  resume->add_option("out", resume_path, "run folder")->required();
-  resume->add_option("--frames", resume_frames, "run to this many frames (default: the run's)")
-      ->check(CLI::PositiveNumber);
-  resume->add_option("--threads", rreq.threads, "worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
-  resume->add_option("--progress", resume_progress, "progress on stderr")
-      ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}));
-
-  auto* validate =
-      app.add_subcommand("validate", "check a scene and print it with every default filled in");
-  std::string validate_path;
-  std::vector<std::string> validate_sets;
-  validate->add_option("scene", validate_path, "scene file (JSON)")->required();
-  validate->add_option("--set", validate_sets, "override a scene field: PATH=VALUE (repeatable)");
-
-  auto* render = app.add_subcommand(
-      "render", "render a run folder to PNG frames (and MP4), material views, plots");
-  std::string render_path, render_mp4, render_frames, render_camera;
-  lamina::render::RenderOptions ropt;
-  render->add_option("out", render_path, "run folder")->required();
-  render->add_option("--mp4", render_mp4, "also encode the frames to this MP4 file (needs ffmpeg)");
-  render->add_option("--width", ropt.width, "image width in pixels")->check(CLI::Range(16, 8192));
-  render->add_option("--height", ropt.height, "image height in pixels")
-      ->check(CLI::Range(16, 8192));
-  render->add_option("--frames", render_frames, "frame range A:B (inclusive; A: and :B work too)");
-  render->add_option("--camera", render_camera, "camera eye:target[:fov], e.g. 0,-2,1:0,0,0:40");
-  render->add_flag("--material", ropt.material,
-                   "the material-space triangulation per frame (PNG and SVG)");
-  render->add_flag("--plot", ropt.plot,
-                   "plots of stats.jsonl (timings, triangles, energies, handle forces)");
-  render->add_flag("--wireframe", ropt.wireframe, "draw mesh edges over the shaded sheet");
-  bool no_ground = false, no_cuts = false;
-  render->add_flag("--no-ground", no_ground, "leave out the ground and the sheet's shadow on it");
-  render->add_flag("--no-cuts", no_cuts, "leave out the red strokes along cut edges");
-  render->add_option("--threads", ropt.threads, "worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  RunCommand run;
+  add_run_command(app, run);
+  ResumeCommand resume;
+  add_resume_command(app, resume);
+  ValidateCommand validate;
+  add_validate_command(app, validate);
+  RenderCommand render;
+  add_render_command(app, render);
 
   auto* info_cmd = app.add_subcommand("info", "summarise a run folder");
   std::string info_path;
@@ -168,54 +278,12 @@ int main(int argc, char** argv) {
                                       : verbose ? lamina::Verbosity::Verbose
                                                 : lamina::Verbosity::Normal;
   try {
-    if (*run) {
-      req.verbosity = verbosity;
-      req.scene_path = scene_path;
-      if (!out.empty()) req.out = out;
-      if (frames > 0) req.frames = frames;
-      if (run->count("--seed")) req.seed = seed;
-      if (checkpoint_every >= 0) req.checkpoint_every = checkpoint_every;
-      req.progress = progress_mode(progress);
-      req.argv.assign(argv, argv + argc);
-      req.interrupt = watch_signals();
-      return report(lamina::run_scene(req), quiet);
-    }
-    if (*resume) {
-      rreq.out = resume_path;
-      rreq.verbosity = verbosity;
-      if (resume_frames > 0) rreq.frames = resume_frames;
-      rreq.progress = progress_mode(resume_progress);
-      rreq.argv.assign(argv, argv + argc);
-      rreq.interrupt = watch_signals();
-      return report(lamina::resume_run(rreq), quiet);
-    }
-    if (*validate) {
-      const lamina::Scene s = lamina::load_scene(validate_path, validate_sets);
-      std::cout << lamina::scene_to_json(s).dump(2) << "\n";
-      return 0;
-    }
-    if (*render) {
-      if (!render_mp4.empty()) ropt.mp4 = render_mp4;
-      if (!render_frames.empty()) ropt.frames = lamina::render::parse_frame_range(render_frames);
-      if (!render_camera.empty()) ropt.camera = lamina::render::parse_camera(render_camera);
-      ropt.ground = !no_ground;
-      ropt.cuts = !no_cuts;
-      // Progress and warnings share stderr (render_run prints each warning once); -q
-      // silences both.
-      ropt.redraw_progress = ::isatty(2) != 0;
-      std::ostream discard(nullptr);  // no buffer: everything written is dropped
-      std::ostream& progress_out = quiet ? discard : std::cerr;
-      lamina::render::render_run(render_path, ropt, progress_out);
-      return 0;
-    }
+    if (*run.subcommand) return run_command(run, verbosity, quiet, argc, argv);
+    if (*resume.subcommand) return resume_command(resume, verbosity, quiet, argc, argv);
+    if (*validate.subcommand) return validate_command(validate);
+    if (*render.subcommand) return render_command(render, quiet);
     if (*info_cmd) return info(info_path);
-    if (*schema) {
-      if (markdown)
-        std::cout << lamina::scene_reference_markdown();
-      else
-        std::cout << lamina::scene_schema().dump(2) << "\n";
-      return 0;
-    }
+    if (*schema) return schema_command(markdown);
   } catch (const lamina::Error& e) {
     return fail(e);
   } catch (const nlohmann::json::exception& e) {
