@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "lamina/core/types.hpp"
-#include "lamina/physics/handles.hpp"
 #include "lamina/physics/integrator.hpp"
 #include "lamina/physics/obstacle.hpp"
 #include "lamina/physics/rigid_pose.hpp"
