@@ -107,6 +107,46 @@ int aggregate_graph(const Graph& g, std::vector<int>& agg) {
   return count;
 }
 
+// Aggregates units instead of nodes (n_graph nodes, group_of: each node's group or −1):
+// fills graph_agg (|n_graph|) with each node's aggregate and returns the number of aggregates.
+int aggregate_units(int n_graph, const std::vector<std::pair<int, int>>& graph_edges,
+                    const std::vector<int>& group_of, std::vector<int>& graph_agg) {
+  // A group is one unit, every other node its own; units are numbered by their smallest
+  // node, so the greedy pass meets them in node order.
+  std::vector<int> unit(at(n_graph)), group_unit;
+  int units = 0;
+  for (int i = 0; i < n_graph; ++i) {
+    const int g = group_of[at(i)];
+    if (g < 0) {
+      unit[at(i)] = units++;
+      continue;
+    }
+    if (at(g) >= group_unit.size()) group_unit.resize(at(g) + 1, -1);
+    if (group_unit[at(g)] < 0) group_unit[at(g)] = units++;
+    unit[at(i)] = group_unit[at(g)];
+  }
+  std::vector<std::pair<int, int>> unit_edges;
+  unit_edges.reserve(graph_edges.size());
+  for (const auto& [u, v] : graph_edges)
+    if (unit[at(u)] != unit[at(v)]) unit_edges.emplace_back(unit[at(u)], unit[at(v)]);
+  std::vector<int> unit_agg;
+  const int nc = aggregate_graph(make_graph(units, std::move(unit_edges)), unit_agg);
+  graph_agg.resize(at(n_graph));
+  for (int i = 0; i < n_graph; ++i) graph_agg[at(i)] = unit_agg[at(unit[at(i)])];
+  return nc;
+}
+
+// The graph edges between different aggregates (graph_agg: each node's), in aggregate numbers:
+// the next level's graph.
+std::vector<std::pair<int, int>> coarse_graph_edges(
+    const std::vector<std::pair<int, int>>& graph_edges, const std::vector<int>& graph_agg) {
+  std::vector<std::pair<int, int>> coarse_edges;
+  for (const auto& [u, v] : graph_edges)
+    if (graph_agg[at(u)] != graph_agg[at(v)])
+      coarse_edges.emplace_back(graph_agg[at(u)], graph_agg[at(v)]);
+  return coarse_edges;
+}
+
 // Greedy colouring of the nodes of A's pattern in node order: no two coupled nodes share a
 // colour. Returns the nodes of each colour, increasing.
 std::vector<std::vector<int>> color_nodes(const BlockMatrix& A) {
@@ -271,6 +311,54 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
   levels_.emplace_back();
   levels_[0].n = A.block_rows();
   std::vector<std::pair<int, int>> graph_edges = edges;
+  build_fine_level(A, edges);
+  const BlockMatrix* Af = &levels_[0].A;
+  while (true) {
+    const std::size_t l = levels_.size() - 1;
+    const int n = levels_[l].n;
+    reset_level(levels_[l], *Af);
+    if (n <= options_.coarse_size || static_cast<int>(levels_.size()) >= options_.max_levels) break;
+
+    // Aggregate the graph nodes (each holding per_super consecutive block rows); stop if
+    // coarsening stalls (a graph with no edges left, say).
+    const int per = levels_[l].per_super;
+    const int n_graph = n / per;
+    std::vector<int> graph_agg;
+    int nc = 0;
+    if (l == 0 && per == 1 && group_of != nullptr) {
+      nc = aggregate_units(n_graph, graph_edges, *group_of, graph_agg);
+    } else {
+      nc = aggregate_graph(make_graph(n_graph, graph_edges), graph_agg);
+    }
+    if (nc == 0 || nc * nb > (9 * n) / 10) break;
+
+    Level& f = levels_[l];
+    f.aggregate.resize(at(n));
+    for (int i = 0; i < n; ++i) f.aggregate[at(i)] = graph_agg[at(i / per)];
+    f.T.assign(at(n), Mat36::Zero());
+    list_members(f, nc);
+    build_prolongation_pattern(f, *Af, nc);
+    build_product_pattern(f, *Af, nc);
+    Level c;
+    c.n = nb * nc;
+    c.per_super = nb;
+    build_coarse_pattern(f, nc, nb, c);
+    locate_coarse_products(f, c, nc, nb);
+    f.p_val.assign(f.p_agg.size() * at(9 * nb), 0.0);
+    f.ap_val.assign(f.ap_agg.size() * at(9 * nb), 0.0);
+    c.dead.assign(at(c.n), Vec3::Zero());
+
+    std::vector<std::pair<int, int>> coarse_edges = coarse_graph_edges(graph_edges, graph_agg);
+    levels_.push_back(std::move(c));
+    graph_edges = std::move(coarse_edges);
+    Af = &levels_.back().A;
+  }
+  const int nc = levels_.back().n;
+  coarse_dense_.setZero(3 * nc, 3 * nc);
+  coarse_ok_ = false;
+}
+
+void Amg::build_fine_level(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges) {
   // Level 0 keeps only A's blocks along graph edges; the rest (hinge wing tips, light
   // couplings) are dropped onto the diagonal in setup_numeric, which halves the smoother's
   // work and leaves a matrix Ã ⪰ A that is as good a preconditioner.
@@ -287,215 +375,162 @@ void Amg::setup_structure(const BlockMatrix& A, const std::vector<std::pair<int,
       fine_map_[at(k)] = q < q_end && A0.cols()[at(q)] == j ? q : -1;
     }
   }
-  const BlockMatrix* Af = &levels_[0].A;
-  while (true) {
-    const std::size_t l = levels_.size() - 1;
-    const int n = levels_[l].n;
-    {
-      Level& f = levels_[l];
-      f.fixed.assign(at(n), 0);
-      if (f.dead.empty()) f.dead.assign(at(n), Vec3::Zero());
-      f.dinv.assign(at(n), Mat3::Zero());
-      f.B.assign(at(n), Mat36::Zero());
-      f.colors = color_nodes(*Af);
-      f.b.setZero(3 * n);
-      f.x.setZero(3 * n);
-      f.r.setZero(3 * n);
-    }
-    if (n <= options_.coarse_size || static_cast<int>(levels_.size()) >= options_.max_levels) break;
+}
 
-    // Aggregate the graph nodes (each holding per_super consecutive block rows); stop if
-    // coarsening stalls (a graph with no edges left, say).
-    const int per = levels_[l].per_super;
-    const int n_graph = n / per;
-    std::vector<int> graph_agg;
-    int nc = 0;
-    if (l == 0 && per == 1 && group_of != nullptr) {
-      // Aggregate units instead of nodes: a group is one unit, every other node its own;
-      // units are numbered by their smallest node, so the greedy pass meets them in node order.
-      std::vector<int> unit(at(n_graph)), group_unit;
-      int units = 0;
-      for (int i = 0; i < n_graph; ++i) {
-        const int g = (*group_of)[at(i)];
-        if (g < 0) {
-          unit[at(i)] = units++;
-          continue;
-        }
-        if (at(g) >= group_unit.size()) group_unit.resize(at(g) + 1, -1);
-        if (group_unit[at(g)] < 0) group_unit[at(g)] = units++;
-        unit[at(i)] = group_unit[at(g)];
-      }
-      std::vector<std::pair<int, int>> unit_edges;
-      unit_edges.reserve(graph_edges.size());
-      for (const auto& [u, v] : graph_edges)
-        if (unit[at(u)] != unit[at(v)]) unit_edges.emplace_back(unit[at(u)], unit[at(v)]);
-      std::vector<int> unit_agg;
-      nc = aggregate_graph(make_graph(units, std::move(unit_edges)), unit_agg);
-      graph_agg.resize(at(n_graph));
-      for (int i = 0; i < n_graph; ++i) graph_agg[at(i)] = unit_agg[at(unit[at(i)])];
-    } else {
-      nc = aggregate_graph(make_graph(n_graph, graph_edges), graph_agg);
-    }
-    if (nc == 0 || nc * nb > (9 * n) / 10) break;
+void Amg::reset_level(Level& f, const BlockMatrix& Af) {
+  const int n = f.n;
+  f.fixed.assign(at(n), 0);
+  if (f.dead.empty()) f.dead.assign(at(n), Vec3::Zero());
+  f.dinv.assign(at(n), Mat3::Zero());
+  f.B.assign(at(n), Mat36::Zero());
+  f.colors = color_nodes(Af);
+  f.b.setZero(3 * n);
+  f.x.setZero(3 * n);
+  f.r.setZero(3 * n);
+}
 
-    Level& f = levels_[l];
-    f.aggregate.resize(at(n));
-    for (int i = 0; i < n; ++i) f.aggregate[at(i)] = graph_agg[at(i / per)];
-    const std::vector<int>& agg = f.aggregate;
-    f.T.assign(at(n), Mat36::Zero());
+void Amg::list_members(Level& f, int nc) {
+  // Members of each aggregate, by counting sort (keeps them increasing).
+  const int n = f.n;
+  const std::vector<int>& agg = f.aggregate;
+  f.member_start.assign(at(nc) + 1, 0);
+  for (int i = 0; i < n; ++i) ++f.member_start[at(agg[at(i)]) + 1];
+  for (int J = 0; J < nc; ++J) f.member_start[at(J) + 1] += f.member_start[at(J)];
+  f.members.resize(at(n));
+  std::vector<int> fill(f.member_start.begin(), f.member_start.end() - 1);
+  for (int i = 0; i < n; ++i) f.members[at(fill[at(agg[at(i)])]++)] = i;
+}
 
-    // Members of each aggregate, by counting sort (keeps them increasing).
-    f.member_start.assign(at(nc) + 1, 0);
-    for (int i = 0; i < n; ++i) ++f.member_start[at(agg[at(i)]) + 1];
-    for (int J = 0; J < nc; ++J) f.member_start[at(J) + 1] += f.member_start[at(J)];
-    f.members.resize(at(n));
-    {
-      std::vector<int> fill(f.member_start.begin(), f.member_start.end() - 1);
-      for (int i = 0; i < n; ++i) f.members[at(fill[at(agg[at(i)])]++)] = i;
-    }
-
-    // Pattern of P: a row's own aggregate, or (smoothed) every aggregate its blocks reach.
-    f.p_start.assign(at(n) + 1, 0);
-    f.p_agg.clear();
-    f.p_row.clear();
-    f.tent_slot.assign(at(Af->num_blocks()), -1);
-    std::vector<int> reach;
-    for (int i = 0; i < n; ++i) {
-      reach.clear();
-      if (options_.smoothed) {
-        for (int k = Af->row_start()[at(i)]; k < Af->row_start()[at(i) + 1]; ++k)
-          reach.push_back(agg[at(Af->cols()[at(k)])]);
-        std::sort(reach.begin(), reach.end());
-        reach.erase(std::unique(reach.begin(), reach.end()), reach.end());
-      } else {
-        reach.push_back(agg[at(i)]);
-      }
-      const int base = static_cast<int>(f.p_agg.size());
-      for (int K : reach) {
-        f.p_agg.push_back(K);
-        f.p_row.push_back(i);
-      }
-      f.p_start[at(i) + 1] = static_cast<int>(f.p_agg.size());
-      if (options_.smoothed)
-        for (int k = Af->row_start()[at(i)]; k < Af->row_start()[at(i) + 1]; ++k)
-          f.tent_slot[at(k)] =
-              base + static_cast<int>(
-                         std::lower_bound(reach.begin(), reach.end(), agg[at(Af->cols()[at(k)])]) -
-                         reach.begin());
-    }
-    const int np = static_cast<int>(f.p_agg.size());
-    // Transpose of P's pattern: the entries on each aggregate, by row.
-    f.pt_start.assign(at(nc) + 1, 0);
-    for (int e = 0; e < np; ++e) ++f.pt_start[at(f.p_agg[at(e)]) + 1];
-    for (int J = 0; J < nc; ++J) f.pt_start[at(J) + 1] += f.pt_start[at(J)];
-    f.pt_entry.resize(at(np));
-    {
-      std::vector<int> fill(f.pt_start.begin(), f.pt_start.end() - 1);
-      for (int e = 0; e < np; ++e) f.pt_entry[at(fill[at(f.p_agg[at(e)])]++)] = e;
-    }
-
-    // Pattern of A·P: per row, the aggregates reached through its blocks' P rows.
-    f.ap_start.assign(at(n) + 1, 0);
-    f.ap_dest_start.assign(at(n) + 1, 0);
-    f.ap_agg.clear();
-    f.ap_dest.clear();
-    // Each aggregate once per row (marked with the row), sorted; then where each product
-    // of the row goes among them.
-    std::vector<int> seen(at(nc), -1), where(at(nc), -1);
-    for (int i = 0; i < n; ++i) {
-      reach.clear();
-      for (int k = Af->row_start()[at(i)]; k < Af->row_start()[at(i) + 1]; ++k) {
-        const int j = Af->cols()[at(k)];
-        for (int e = f.p_start[at(j)]; e < f.p_start[at(j) + 1]; ++e) {
-          const int K = f.p_agg[at(e)];
-          if (seen[at(K)] == i) continue;
-          seen[at(K)] = i;
-          reach.push_back(K);
-        }
-      }
+void Amg::build_prolongation_pattern(Level& f, const BlockMatrix& Af, int nc) const {
+  // Pattern of P: a row's own aggregate, or (smoothed) every aggregate its blocks reach.
+  const int n = f.n;
+  const std::vector<int>& agg = f.aggregate;
+  f.p_start.assign(at(n) + 1, 0);
+  f.p_agg.clear();
+  f.p_row.clear();
+  f.tent_slot.assign(at(Af.num_blocks()), -1);
+  std::vector<int> reach;
+  for (int i = 0; i < n; ++i) {
+    reach.clear();
+    if (options_.smoothed) {
+      for (int k = Af.row_start()[at(i)]; k < Af.row_start()[at(i) + 1]; ++k)
+        reach.push_back(agg[at(Af.cols()[at(k)])]);
       std::sort(reach.begin(), reach.end());
-      const int base = static_cast<int>(f.ap_agg.size());
-      for (std::size_t r = 0; r < reach.size(); ++r) where[at(reach[r])] = static_cast<int>(r);
-      f.ap_agg.insert(f.ap_agg.end(), reach.begin(), reach.end());
-      f.ap_start[at(i) + 1] = static_cast<int>(f.ap_agg.size());
-      for (int k = Af->row_start()[at(i)]; k < Af->row_start()[at(i) + 1]; ++k) {
-        const int j = Af->cols()[at(k)];
-        for (int e = f.p_start[at(j)]; e < f.p_start[at(j) + 1]; ++e)
-          f.ap_dest.push_back(base + where[at(f.p_agg[at(e)])]);
-      }
-      f.ap_dest_start[at(i) + 1] = static_cast<int>(f.ap_dest.size());
+      reach.erase(std::unique(reach.begin(), reach.end()), reach.end());
+    } else {
+      reach.push_back(agg[at(i)]);
     }
-
-    // Coarse pattern: aggregates J, K are coupled where a row with a P entry on J has an
-    // A·P entry on K; every pair fills nb×nb blocks.
-    std::vector<std::vector<int>> coarse_cols(at(nc));
-    std::fill(seen.begin(), seen.end(), -1);
-    for (int J = 0; J < nc; ++J) {
-      std::vector<int>& cols = coarse_cols[at(J)];
-      for (int g = f.pt_start[at(J)]; g < f.pt_start[at(J) + 1]; ++g) {
-        const int i = f.p_row[at(f.pt_entry[at(g)])];
-        for (int q = f.ap_start[at(i)]; q < f.ap_start[at(i) + 1]; ++q) {
-          const int K = f.ap_agg[at(q)];
-          if (seen[at(K)] == J) continue;
-          seen[at(K)] = J;
-          cols.push_back(K);
-        }
-      }
-      std::sort(cols.begin(), cols.end());
+    const int base = static_cast<int>(f.p_agg.size());
+    for (int K : reach) {
+      f.p_agg.push_back(K);
+      f.p_row.push_back(i);
     }
-    Level c;
-    c.n = nb * nc;
-    c.per_super = nb;
-    {
-      std::vector<std::pair<int, int>> pairs;
-      for (int J = 0; J < nc; ++J)
-        for (int K : coarse_cols[at(J)])
-          for (int a = 0; a < nb; ++a)
-            for (int b = 0; b < nb; ++b)
-              if (nb * J + a < nb * K + b) pairs.emplace_back(nb * J + a, nb * K + b);
-      c.A.build_pattern(c.n, std::move(pairs));
-    }
-    // Where each product lands in the coarse matrix: c.A.find for every one, read from the
-    // coarse rows of J laid out by column (stamped with the row) instead of searched.
-    f.ac_start.assign(at(nc) + 1, 0);
-    f.ac_dest.clear();
-    std::vector<int> slot(at(nb) * at(c.n), -1), stamp(at(nb) * at(c.n), -1);
-    for (int J = 0; J < nc; ++J) {
-      for (int a = 0; a < nb; ++a) {
-        const int row = nb * J + a;
-        for (int k = c.A.row_start()[at(row)]; k < c.A.row_start()[at(row) + 1]; ++k) {
-          const std::size_t at_col = at(a) * at(c.n) + at(c.A.cols()[at(k)]);
-          slot[at_col] = k;
-          stamp[at_col] = row;
-        }
-      }
-      for (int g = f.pt_start[at(J)]; g < f.pt_start[at(J) + 1]; ++g) {
-        const int i = f.p_row[at(f.pt_entry[at(g)])];
-        for (int q = f.ap_start[at(i)]; q < f.ap_start[at(i) + 1]; ++q)
-          for (int a = 0; a < nb; ++a)
-            for (int b = 0; b < nb; ++b) {
-              const std::size_t at_col = at(a) * at(c.n) + at(nb * f.ap_agg[at(q)] + b);
-              f.ac_dest.push_back(stamp[at_col] == nb * J + a ? slot[at_col] : -1);
-            }
-      }
-      f.ac_start[at(J) + 1] = static_cast<int>(f.ac_dest.size());
-    }
-    f.p_val.assign(at(np) * at(9 * nb), 0.0);
-    f.ap_val.assign(f.ap_agg.size() * at(9 * nb), 0.0);
-    c.dead.assign(at(c.n), Vec3::Zero());
-
-    std::vector<std::pair<int, int>> coarse_edges;
-    for (const auto& [u, v] : graph_edges)
-      if (graph_agg[at(u)] != graph_agg[at(v)])
-        coarse_edges.emplace_back(graph_agg[at(u)], graph_agg[at(v)]);
-
-    levels_.push_back(std::move(c));
-    graph_edges = std::move(coarse_edges);
-    Af = &levels_.back().A;
+    f.p_start[at(i) + 1] = static_cast<int>(f.p_agg.size());
+    if (options_.smoothed)
+      for (int k = Af.row_start()[at(i)]; k < Af.row_start()[at(i) + 1]; ++k)
+        f.tent_slot[at(k)] = base + static_cast<int>(std::lower_bound(reach.begin(), reach.end(),
+                                                                      agg[at(Af.cols()[at(k)])]) -
+                                                     reach.begin());
   }
-  const int nc = levels_.back().n;
-  coarse_dense_.setZero(3 * nc, 3 * nc);
-  coarse_ok_ = false;
+  const int np = static_cast<int>(f.p_agg.size());
+  // Transpose of P's pattern: the entries on each aggregate, by row.
+  f.pt_start.assign(at(nc) + 1, 0);
+  for (int e = 0; e < np; ++e) ++f.pt_start[at(f.p_agg[at(e)]) + 1];
+  for (int J = 0; J < nc; ++J) f.pt_start[at(J) + 1] += f.pt_start[at(J)];
+  f.pt_entry.resize(at(np));
+  std::vector<int> fill(f.pt_start.begin(), f.pt_start.end() - 1);
+  for (int e = 0; e < np; ++e) f.pt_entry[at(fill[at(f.p_agg[at(e)])]++)] = e;
+}
+
+void Amg::build_product_pattern(Level& f, const BlockMatrix& Af, int nc) {
+  // Pattern of A·P: per row, the aggregates reached through its blocks' P rows.
+  const int n = f.n;
+  f.ap_start.assign(at(n) + 1, 0);
+  f.ap_dest_start.assign(at(n) + 1, 0);
+  f.ap_agg.clear();
+  f.ap_dest.clear();
+  // Each aggregate once per row (marked with the row), sorted; then where each product
+  // of the row goes among them.
+  std::vector<int> reach;
+  std::vector<int> seen(at(nc), -1), where(at(nc), -1);
+  for (int i = 0; i < n; ++i) {
+    reach.clear();
+    for (int k = Af.row_start()[at(i)]; k < Af.row_start()[at(i) + 1]; ++k) {
+      const int j = Af.cols()[at(k)];
+      for (int e = f.p_start[at(j)]; e < f.p_start[at(j) + 1]; ++e) {
+        const int K = f.p_agg[at(e)];
+        if (seen[at(K)] == i) continue;
+        seen[at(K)] = i;
+        reach.push_back(K);
+      }
+    }
+    std::sort(reach.begin(), reach.end());
+    const int base = static_cast<int>(f.ap_agg.size());
+    for (std::size_t r = 0; r < reach.size(); ++r) where[at(reach[r])] = static_cast<int>(r);
+    f.ap_agg.insert(f.ap_agg.end(), reach.begin(), reach.end());
+    f.ap_start[at(i) + 1] = static_cast<int>(f.ap_agg.size());
+    for (int k = Af.row_start()[at(i)]; k < Af.row_start()[at(i) + 1]; ++k) {
+      const int j = Af.cols()[at(k)];
+      for (int e = f.p_start[at(j)]; e < f.p_start[at(j) + 1]; ++e)
+        f.ap_dest.push_back(base + where[at(f.p_agg[at(e)])]);
+    }
+    f.ap_dest_start[at(i) + 1] = static_cast<int>(f.ap_dest.size());
+  }
+}
+
+void Amg::build_coarse_pattern(const Level& f, int nc, int nb, Level& c) {
+  // Coarse pattern: aggregates J, K are coupled where a row with a P entry on J has an
+  // A·P entry on K; every pair fills nb×nb blocks.
+  std::vector<std::vector<int>> coarse_cols(at(nc));
+  std::vector<int> seen(at(nc), -1);
+  for (int J = 0; J < nc; ++J) {
+    std::vector<int>& cols = coarse_cols[at(J)];
+    for (int g = f.pt_start[at(J)]; g < f.pt_start[at(J) + 1]; ++g) {
+      const int i = f.p_row[at(f.pt_entry[at(g)])];
+      for (int q = f.ap_start[at(i)]; q < f.ap_start[at(i) + 1]; ++q) {
+        const int K = f.ap_agg[at(q)];
+        if (seen[at(K)] == J) continue;
+        seen[at(K)] = J;
+        cols.push_back(K);
+      }
+    }
+    std::sort(cols.begin(), cols.end());
+  }
+  std::vector<std::pair<int, int>> pairs;
+  for (int J = 0; J < nc; ++J)
+    for (int K : coarse_cols[at(J)])
+      for (int a = 0; a < nb; ++a)
+        for (int b = 0; b < nb; ++b)
+          if (nb * J + a < nb * K + b) pairs.emplace_back(nb * J + a, nb * K + b);
+  c.A.build_pattern(c.n, std::move(pairs));
+}
+
+void Amg::locate_coarse_products(Level& f, const Level& c, int nc, int nb) {
+  // Where each product lands in the coarse matrix: c.A.find for every one, read from the
+  // coarse rows of J laid out by column (stamped with the row) instead of searched.
+  f.ac_start.assign(at(nc) + 1, 0);
+  f.ac_dest.clear();
+  std::vector<int> slot(at(nb) * at(c.n), -1), stamp(at(nb) * at(c.n), -1);
+  for (int J = 0; J < nc; ++J) {
+    for (int a = 0; a < nb; ++a) {
+      const int row = nb * J + a;
+      for (int k = c.A.row_start()[at(row)]; k < c.A.row_start()[at(row) + 1]; ++k) {
+        const std::size_t at_col = at(a) * at(c.n) + at(c.A.cols()[at(k)]);
+        slot[at_col] = k;
+        stamp[at_col] = row;
+      }
+    }
+    for (int g = f.pt_start[at(J)]; g < f.pt_start[at(J) + 1]; ++g) {
+      const int i = f.p_row[at(f.pt_entry[at(g)])];
+      for (int q = f.ap_start[at(i)]; q < f.ap_start[at(i) + 1]; ++q)
+        for (int a = 0; a < nb; ++a)
+          for (int b = 0; b < nb; ++b) {
+            const std::size_t at_col = at(a) * at(c.n) + at(nb * f.ap_agg[at(q)] + b);
+            f.ac_dest.push_back(stamp[at_col] == nb * J + a ? slot[at_col] : -1);
+          }
+    }
+    f.ac_start[at(J) + 1] = static_cast<int>(f.ac_dest.size());
+  }
 }
 
 const BlockMatrix& Amg::matrix(int l) const { return levels_[at(l)].A; }
@@ -702,100 +737,16 @@ void Amg::refresh_fine(const BlockMatrix& A, const std::vector<char>& fixed) {
 void Amg::setup_numeric(const BlockMatrix& A, const std::vector<char>& fixed,
                         const Points3& positions) {
   const int nb = options_.rotations ? 2 : 1;
-  const int ncol = 3 * nb;
   const int L = num_levels();
 
   fill_fine(A, fixed);
-
-  // Near-null space of level 0: translations, and rotations about the centroid.
-  {
-    Level& f = levels_[0];
-    f.fixed = fixed;
-    const Vec3 centre =
-        options_.rotations ? Vec3(positions.colwise().mean().transpose()) : Vec3::Zero();
-    for_rows(f.n, [&](Index i) {
-      Mat36& B = f.B[at(i)];
-      B.setZero();
-      B.leftCols<3>().setIdentity();
-      if (!options_.rotations) return;
-      const Vec3 d = positions.row(i).transpose() - centre;
-      // Column 3 + k is e_k × d.
-      B.col(3) << 0.0, -d.z(), d.y();
-      B.col(4) << d.z(), 0.0, -d.x();
-      B.col(5) << -d.y(), d.x(), 0.0;
-    });
-  }
+  set_near_null_space(fixed, positions);
 
   for (int l = 0; l < L; ++l) {
-    Level& f = levels_[at(l)];
-    const BlockMatrix& Af = matrix(l);
-    // A decoupled unit diagonal on unknowns no coarse basis function reaches.
-    if (l > 0) {
-      for_rows(f.n, [&](Index i) {
-        f.A.block(f.A.diagonal(static_cast<int>(i))).diagonal() += f.dead[at(i)];
-      });
-    }
-    gather_smoothing_rows(l);
-    for_rows(f.n, [&](Index i) {
-      if (f.fixed[at(i)]) {
-        f.dinv[at(i)].setZero();
-      } else {
-        f.dinv[at(i)] = invert_block(Af.block(Af.diagonal(static_cast<int>(i))));
-      }
-    });
+    setup_smoother(l);
     if (l == 0) invert_groups();
     if (l + 1 == L) break;
-    Level& c = levels_[at(l) + 1];
-    const int nc = c.n / nb;
-
-    // Tentative prolongation: per aggregate, modified Gram–Schmidt (twice, for accuracy) on
-    // the members' rows of B, fixed rows zeroed, gives T. The factor R is the coarse near-null
-    // space.
-    for_rows(nc, [&](Index J) {
-      const int m0 = f.member_start[at(J)], m1 = f.member_start[at(J) + 1];
-      for (int m = m0; m < m1; ++m) {
-        const int i = f.members[at(m)];
-        if (f.fixed[at(i)]) {
-          f.T[at(i)].setZero();
-        } else {
-          f.T[at(i)] = f.B[at(i)];
-        }
-      }
-      Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Zero();
-      for (int a = 0; a < ncol; ++a) {
-        double before = 0.0;
-        for (int m = m0; m < m1; ++m) before += f.T[at(f.members[at(m)])].col(a).squaredNorm();
-        for (int pass = 0; pass < 2; ++pass)
-          for (int b = 0; b < a; ++b) {
-            double dot = 0.0;
-            for (int m = m0; m < m1; ++m) {
-              const Mat36& Pi = f.T[at(f.members[at(m)])];
-              dot += Pi.col(b).dot(Pi.col(a));
-            }
-            R(b, a) += dot;
-            for (int m = m0; m < m1; ++m) {
-              Mat36& Pi = f.T[at(f.members[at(m)])];
-              Pi.col(a) -= dot * Pi.col(b);
-            }
-          }
-        double after = 0.0;
-        for (int m = m0; m < m1; ++m) after += f.T[at(f.members[at(m)])].col(a).squaredNorm();
-        // A column (nearly) in the span of the previous ones carries nothing new.
-        const bool dead = !(after > 1e-12 * before) || !(after > 0.0);
-        const double norm = dead ? 0.0 : std::sqrt(after);
-        for (int m = m0; m < m1; ++m) {
-          Mat36& Pi = f.T[at(f.members[at(m)])];
-          Pi.col(a) = dead ? Vec3(Vec3::Zero()) : Vec3(Pi.col(a) / norm);
-        }
-        R(a, a) = norm;
-        c.dead[at(nb * J + a / 3)](a % 3) = dead ? 1.0 : 0.0;
-      }
-      for (int q = 0; q < nb; ++q) {
-        Mat36& Bc = c.B[at(nb * J + q)];
-        Bc.setZero();
-        Bc.leftCols(ncol) = R.block(3 * q, 0, 3, ncol);
-      }
-    });
+    tentative_prolongation(l);
 
     if (nb == 1) {
       numeric_transfer<1>(l);
@@ -803,10 +754,108 @@ void Amg::setup_numeric(const BlockMatrix& A, const std::vector<char>& fixed,
       numeric_transfer<2>(l);
     }
   }
+  factor_coarsest();
+}
 
+void Amg::set_near_null_space(const std::vector<char>& fixed, const Points3& positions) {
+  // Near-null space of level 0: translations, and rotations about the centroid.
+  Level& f = levels_[0];
+  f.fixed = fixed;
+  const Vec3 centre =
+      options_.rotations ? Vec3(positions.colwise().mean().transpose()) : Vec3::Zero();
+  for_rows(f.n, [&](Index i) {
+    Mat36& B = f.B[at(i)];
+    B.setZero();
+    B.leftCols<3>().setIdentity();
+    if (!options_.rotations) return;
+    const Vec3 d = positions.row(i).transpose() - centre;
+    // Column 3 + k is e_k × d.
+    B.col(3) << 0.0, -d.z(), d.y();
+    B.col(4) << d.z(), 0.0, -d.x();
+    B.col(5) << -d.y(), d.x(), 0.0;
+  });
+}
+
+void Amg::setup_smoother(int l) {
+  Level& f = levels_[at(l)];
+  const BlockMatrix& Af = matrix(l);
+  // A decoupled unit diagonal on unknowns no coarse basis function reaches.
+  if (l > 0) {
+    for_rows(f.n, [&](Index i) {
+      f.A.block(f.A.diagonal(static_cast<int>(i))).diagonal() += f.dead[at(i)];
+    });
+  }
+  gather_smoothing_rows(l);
+  for_rows(f.n, [&](Index i) {
+    if (f.fixed[at(i)]) {
+      f.dinv[at(i)].setZero();
+    } else {
+      f.dinv[at(i)] = invert_block(Af.block(Af.diagonal(static_cast<int>(i))));
+    }
+  });
+}
+
+void Amg::tentative_prolongation(int l) {
+  const int nb = options_.rotations ? 2 : 1;
+  const int ncol = 3 * nb;
+  Level& f = levels_[at(l)];
+  Level& c = levels_[at(l) + 1];
+  const int nc = c.n / nb;
+
+  // Tentative prolongation: per aggregate, modified Gram–Schmidt (twice, for accuracy) on
+  // the members' rows of B, fixed rows zeroed, gives T. The factor R is the coarse near-null
+  // space.
+  for_rows(nc, [&](Index J) {
+    const int m0 = f.member_start[at(J)], m1 = f.member_start[at(J) + 1];
+    for (int m = m0; m < m1; ++m) {
+      const int i = f.members[at(m)];
+      if (f.fixed[at(i)]) {
+        f.T[at(i)].setZero();
+      } else {
+        f.T[at(i)] = f.B[at(i)];
+      }
+    }
+    Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Zero();
+    for (int a = 0; a < ncol; ++a) {
+      double before = 0.0;
+      for (int m = m0; m < m1; ++m) before += f.T[at(f.members[at(m)])].col(a).squaredNorm();
+      for (int pass = 0; pass < 2; ++pass)
+        for (int b = 0; b < a; ++b) {
+          double dot = 0.0;
+          for (int m = m0; m < m1; ++m) {
+            const Mat36& Pi = f.T[at(f.members[at(m)])];
+            dot += Pi.col(b).dot(Pi.col(a));
+          }
+          R(b, a) += dot;
+          for (int m = m0; m < m1; ++m) {
+            Mat36& Pi = f.T[at(f.members[at(m)])];
+            Pi.col(a) -= dot * Pi.col(b);
+          }
+        }
+      double after = 0.0;
+      for (int m = m0; m < m1; ++m) after += f.T[at(f.members[at(m)])].col(a).squaredNorm();
+      // A column (nearly) in the span of the previous ones carries nothing new.
+      const bool dead = !(after > 1e-12 * before) || !(after > 0.0);
+      const double norm = dead ? 0.0 : std::sqrt(after);
+      for (int m = m0; m < m1; ++m) {
+        Mat36& Pi = f.T[at(f.members[at(m)])];
+        Pi.col(a) = dead ? Vec3(Vec3::Zero()) : Vec3(Pi.col(a) / norm);
+      }
+      R(a, a) = norm;
+      c.dead[at(nb * J + a / 3)](a % 3) = dead ? 1.0 : 0.0;
+    }
+    for (int q = 0; q < nb; ++q) {
+      Mat36& Bc = c.B[at(nb * J + q)];
+      Bc.setZero();
+      Bc.leftCols(ncol) = R.block(3 * q, 0, 3, ncol);
+    }
+  });
+}
+
+void Amg::factor_coarsest() {
   // Coarsest level: dense Cholesky, with identity rows for fixed nodes.
   const Level& c = levels_.back();
-  const BlockMatrix& Ac = matrix(L - 1);
+  const BlockMatrix& Ac = matrix(num_levels() - 1);
   coarse_dense_.setZero();
   for (int I = 0; I < c.n; ++I) {
     if (c.fixed[at(I)]) {

@@ -148,6 +148,34 @@ class Amg final : public Preconditioner {
     mutable Eigen::VectorXd b, x, r;
   };
 
+  // Steps of setup_structure, one level l (fine level f, next level c, nc aggregates, nb
+  // block rows per aggregate) at a time.
+  /// Level 0's pattern (A restricted to `edges`) and fine_map_.
+  void build_fine_level(const BlockMatrix& A, const std::vector<std::pair<int, int>>& edges);
+  /// Zeroes f's per-row arrays (dead only if unset) and work vectors and colours its
+  /// operator Af.
+  static void reset_level(Level& f, const BlockMatrix& Af);
+  /// f.member_start and f.members from f.aggregate.
+  static void list_members(Level& f, int nc);
+  /// The pattern of P (p_start, p_agg, p_row, tent_slot) and of its transpose.
+  void build_prolongation_pattern(Level& f, const BlockMatrix& Af, int nc) const;
+  /// The pattern of A·P (ap_start, ap_agg, ap_dest_start, ap_dest).
+  static void build_product_pattern(Level& f, const BlockMatrix& Af, int nc);
+  /// The pattern of c.A = Pᵀ(A·P) (c.n set).
+  static void build_coarse_pattern(const Level& f, int nc, int nb, Level& c);
+  /// f.ac_start and f.ac_dest: the block of c.A each product of Pᵀ(A·P) lands in.
+  static void locate_coarse_products(Level& f, const Level& c, int nc, int nb);
+
+  // Steps of setup_numeric.
+  /// Level 0's fixed mask and near-null space B from the node positions (|N|×3).
+  void set_near_null_space(const std::vector<char>& fixed, const Points3& positions);
+  /// Level l's unit diagonal on dead unknowns, smoother rows and inverted diagonal blocks.
+  void setup_smoother(int l);
+  /// The tentative prolongation T of level l and the near-null space B of level l + 1.
+  void tentative_prolongation(int l);
+  /// The dense Cholesky factorisation of the coarsest level.
+  void factor_coarsest();
+
   template <int NB>
   void numeric_transfer(int l);
   template <int NB>
