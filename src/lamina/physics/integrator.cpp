@@ -36,6 +36,57 @@ std::vector<std::vector<int>> spring_groups(const SheetModel& model) {
   return groups;
 }
 
+// The right-hand side M v + Δt f (+ the body shares' momentum share_rhs, if given) and the
+// starting velocities (|N|·3 each), pinned nodes at their prescribed velocity.
+void right_hand_side(const SheetModel& model, const SheetState& s, const std::vector<char>& pinned,
+                     const Points3& target, double dt, const Points3& f,
+                     const Eigen::VectorXd* share_rhs, Eigen::VectorXd& rhs, Eigen::VectorXd& vel) {
+  parallel_for(model.num_nodes(), [&](std::ptrdiff_t i) {
+    rhs.segment<3>(3 * i) = model.mass[static_cast<std::size_t>(i)] * s.v.row(i).transpose() +
+                            dt * f.row(i).transpose();
+    if (share_rhs) rhs.segment<3>(3 * i) += share_rhs->segment<3>(3 * i);
+    if (pinned[static_cast<std::size_t>(i)]) {
+      vel.segment<3>(3 * i) = (target.row(i) - s.x.row(i)).transpose() / dt;
+    } else {
+      vel.segment<3>(3 * i) = s.v.row(i).transpose();
+    }
+  });
+}
+
+// Fills each share's solve_impulse from the solved velocities vel (3|N|).
+void share_impulses(const Eigen::VectorXd& vel, const StepOptions& opt,
+                    std::vector<BodyShare>& shares) {
+  const double dt = opt.dt;
+  // What the sheet did to each share goes back to its body, pushes only.
+  for (BodyShare& b : shares) {
+    b.solve_impulse.setZero();
+    const Vec3 v_body = b.velocity + dt * opt.gravity;
+    for (std::size_t k = 0; k < b.nodes.size(); ++k) {
+      const Vec3& n = b.normals[k];
+      const double dvn = (Vec3(vel.segment<3>(3 * b.nodes[k])) - v_body).dot(n);
+      if (dvn < 0.0) b.solve_impulse += b.mass_each * dvn * n;
+    }
+  }
+}
+
+// Moves the nodes by the solved velocities vel (3|N|), pinned ones to their targets, and
+// damps the free ones' velocities by their layer's γ.
+void advance_nodes(const SheetModel& model, const std::vector<char>& pinned, const Points3& target,
+                   double dt, const Eigen::VectorXd& vel, SheetState& s) {
+  parallel_for(model.num_nodes(), [&](std::ptrdiff_t i) {
+    if (pinned[static_cast<std::size_t>(i)]) {
+      s.v.row(i) = vel.segment<3>(3 * i).transpose();
+      s.x.row(i) = target.row(i);
+      return;
+    }
+    const double gamma =
+        model.materials[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(i)])]
+            .gamma;
+    s.x.row(i) += dt * vel.segment<3>(3 * i).transpose();
+    s.v.row(i) = gamma * vel.segment<3>(3 * i).transpose();
+  });
+}
+
 }  // namespace
 
 Integrator::Integrator(const SheetModel& model, const AmgOptions& amg) : amg_(amg) {
@@ -143,12 +194,36 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
   const double dt = opt.dt;
   StepReport report;
 
+  Points3 f(N, 3);
+  assemble_constant(model, s, opt, f);
+  assemble_membranes(model, s, opt, f);
+  assemble_springs(model, s, dt, f);
+  const Eigen::VectorXd share_rhs = add_body_shares(shares, N, opt);
+
+  // Right-hand side M v + Δt f; pinned nodes get their prescribed velocity.
+  Eigen::VectorXd rhs(3 * N), vel(3 * N);
+  right_hand_side(model, s, pinned, target, dt, f, shares ? &share_rhs : nullptr, rhs, vel);
+  const auto solve_start = std::chrono::steady_clock::now();
+  report.assembly_seconds = std::chrono::duration<double>(solve_start - step_start).count();
+  solve_velocity(pinned, s.x, opt, rhs, solve_start, vel, report);
+  report.solve_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+
+  pinned_reaction(pinned, vel, rhs, dt, reaction);
+  if (shares) share_impulses(vel, opt, *shares);
+  advance_nodes(model, pinned, target, dt, vel, s);
+  return report;
+}
+
+void Integrator::assemble_constant(const SheetModel& model, const SheetState& s,
+                                   const StepOptions& opt, Points3& f) {
+  const int N = model.num_nodes();
+  const double dt = opt.dt;
   // Constant part: M(1 + Δtα) on the diagonal, plus Δt²·k_b·Q when bending is implicit.
   const double bend_scale = opt.implicit_bending ? dt * dt : 0.0;
   parallel_for(A_.num_blocks(), [&](std::ptrdiff_t k) {
     A_.block(static_cast<int>(k)) = bend_scale * bend_.block(static_cast<int>(k));
   });
-  Points3 f(N, 3);
   if (opt.implicit_bending) {
     bending_force(s.x, f);
   } else {
@@ -162,7 +237,11 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
     A_.block(A_.diagonal(static_cast<int>(i))).diagonal().array() += m * (1.0 + dt * alpha);
     f.row(i) += m * opt.gravity.transpose();
   });
+}
 
+void Integrator::assemble_membranes(const SheetModel& model, const SheetState& s,
+                                    const StepOptions& opt, Points3& f) {
+  const double dt = opt.dt;
   // Membranes, one colour at a time so no two elements touch the same node concurrently.
   for (std::size_t ci = 0; ci < elem_colors_.size(); ++ci) {
     const std::vector<int>& color = elem_colors_[ci];
@@ -196,7 +275,10 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
       stretch_[static_cast<std::size_t>(e)] = kin.singular_values.x();
     });
   }
+}
 
+void Integrator::assemble_springs(const SheetModel& model, const SheetState& s, double dt,
+                                  Points3& f) {
   // Springs (Choi & Ko), as adhesives holding each upper node along the normal above its
   // lower one (spring.hpp); only live ones contribute.
   const Points3 spring_n = spring_normals(model, s.x);
@@ -218,7 +300,11 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
       A_.block(b[3]) += Ks;
     });
   }
+}
 
+Eigen::VectorXd Integrator::add_body_shares(const std::vector<BodyShare>* shares, int N,
+                                            const StepOptions& opt) {
+  const double dt = opt.dt;
   // Body shares: μ nnᵀ on the diagonal, and their momentum μ nnᵀ(V + Δt g) on the right.
   Eigen::VectorXd share_rhs = Eigen::VectorXd::Zero(shares ? 3 * N : 0);
   if (shares) {
@@ -230,25 +316,18 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
         share_rhs.segment<3>(3 * i) += mu * (b.velocity + dt * opt.gravity);
       }
   }
+  return share_rhs;
+}
 
-  // Right-hand side M v + Δt f; pinned nodes get their prescribed velocity.
-  Eigen::VectorXd rhs(3 * N), vel(3 * N);
-  parallel_for(N, [&](std::ptrdiff_t i) {
-    rhs.segment<3>(3 * i) = model.mass[static_cast<std::size_t>(i)] * s.v.row(i).transpose() +
-                            dt * f.row(i).transpose();
-    if (shares) rhs.segment<3>(3 * i) += share_rhs.segment<3>(3 * i);
-    if (pinned[static_cast<std::size_t>(i)]) {
-      vel.segment<3>(3 * i) = (target.row(i) - s.x.row(i)).transpose() / dt;
-    } else {
-      vel.segment<3>(3 * i) = s.v.row(i).transpose();
-    }
-  });
-  const auto solve_start = std::chrono::steady_clock::now();
-  report.assembly_seconds = std::chrono::duration<double>(solve_start - step_start).count();
+void Integrator::solve_velocity(const std::vector<char>& pinned, const Points3& x,
+                                const StepOptions& opt, const Eigen::VectorXd& rhs,
+                                std::chrono::steady_clock::time_point solve_start,
+                                Eigen::VectorXd& vel, StepReport& report) {
+  const int N = A_.block_rows();
   Preconditioner* P = nullptr;
   const Eigen::VectorXd vel_start = vel;
   auto full_setup = [&] {
-    amg_.setup_numeric(A_, pinned, s.x);
+    amg_.setup_numeric(A_, pinned, x);
     amg_age_ = 0;
     amg_fixed_ = pinned;
   };
@@ -295,9 +374,11 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
     amg_last_iterations_ = report.pcg.iterations;
   }
   report.preconditioner_reused = !fresh;
-  report.solve_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+}
 
+void Integrator::pinned_reaction(const std::vector<char>& pinned, const Eigen::VectorXd& vel,
+                                 const Eigen::VectorXd& rhs, double dt, Points3& reaction) const {
+  const int N = A_.block_rows();
   // Reaction at pinned nodes: the force the handle must add so that the pinned rows of the
   // system balance, (A v⁺ − b)/Δt.
   reaction = Points3::Zero(N, 3);
@@ -306,33 +387,6 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
     reaction.row(i) =
         ((A_.multiply_row(static_cast<int>(i), vel) - rhs.segment<3>(3 * i)) / dt).transpose();
   });
-
-  // What the sheet did to each share goes back to its body, pushes only.
-  if (shares) {
-    for (BodyShare& b : *shares) {
-      b.solve_impulse.setZero();
-      const Vec3 v_body = b.velocity + dt * opt.gravity;
-      for (std::size_t k = 0; k < b.nodes.size(); ++k) {
-        const Vec3& n = b.normals[k];
-        const double dvn = (Vec3(vel.segment<3>(3 * b.nodes[k])) - v_body).dot(n);
-        if (dvn < 0.0) b.solve_impulse += b.mass_each * dvn * n;
-      }
-    }
-  }
-
-  parallel_for(N, [&](std::ptrdiff_t i) {
-    if (pinned[static_cast<std::size_t>(i)]) {
-      s.v.row(i) = vel.segment<3>(3 * i).transpose();
-      s.x.row(i) = target.row(i);
-      return;
-    }
-    const double gamma =
-        model.materials[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(i)])]
-            .gamma;
-    s.x.row(i) += dt * vel.segment<3>(3 * i).transpose();
-    s.v.row(i) = gamma * vel.segment<3>(3 * i).transpose();
-  });
-  return report;
 }
 
 void Integrator::explicit_bending(const SheetModel& model, SheetState& s,

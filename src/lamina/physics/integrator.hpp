@@ -4,6 +4,7 @@
 ///   p⁺ = p + Δt v⁺,  v⁺ ← γ v⁺,
 /// solved by PCG with pinned nodes eliminated. The block pattern and the multigrid hierarchy
 /// are built once per model; values are refilled every step.
+#include <chrono>
 #include <vector>
 
 #include "lamina/physics/amg.hpp"
@@ -117,6 +118,28 @@ class Integrator {
   const std::vector<std::vector<int>>& spring_colors() const { return spring_colors_; }
 
  private:
+  // Steps of step(): A_ and the forces f (|N|×3) term by term, then the solve.
+  /// A_ = M(1 + Δtα) (+ Δt²·k_b·Q with implicit bending); f = M g (+ the bending forces).
+  void assemble_constant(const SheetModel& model, const SheetState& s, const StepOptions& opt,
+                         Points3& f);
+  /// Adds the membranes' forces and stiffness; records stress_ and stretch_.
+  void assemble_membranes(const SheetModel& model, const SheetState& s, const StepOptions& opt,
+                          Points3& f);
+  /// Adds the live springs' forces and stiffness.
+  void assemble_springs(const SheetModel& model, const SheetState& s, double dt, Points3& f);
+  /// Adds the body shares' mass to A_'s diagonal; returns their momentum (3|N|, or empty
+  /// without shares).
+  Eigen::VectorXd add_body_shares(const std::vector<BodyShare>* shares, int N,
+                                  const StepOptions& opt);
+  /// Sets up the preconditioner (reusing the multigrid hierarchy where allowed) and solves
+  /// A_ vel = rhs from vel by PCG; fills report's pcg, setup time and reuse flag.
+  void solve_velocity(const std::vector<char>& pinned, const Points3& x, const StepOptions& opt,
+                      const Eigen::VectorXd& rhs, std::chrono::steady_clock::time_point solve_start,
+                      Eigen::VectorXd& vel, StepReport& report);
+  /// reaction (|N|×3): (A_ vel − rhs)/Δt on pinned nodes, zero elsewhere.
+  void pinned_reaction(const std::vector<char>& pinned, const Eigen::VectorXd& vel,
+                       const Eigen::VectorXd& rhs, double dt, Points3& reaction) const;
+
   BlockMatrix A_;
   SweepMatrix A_rows_;  ///< A_'s rows in order, for PCG's products (same bits, faster)
   std::vector<int> all_rows_;
