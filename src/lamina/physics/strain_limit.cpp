@@ -137,6 +137,145 @@ bool project_spring(const SheetModel& model, const Spring& sp, const std::vector
   return true;
 }
 
+/// Change tracking of one StrainLimiter::apply, so that sweeps skip what cannot have changed:
+/// every colour pass has a stamp; a node records the pass that last moved it, a triangle or
+/// hinge the pass that last evaluated it and whether it was within bounds then. One that was
+/// within bounds and whose nodes have not moved since is within bounds still, and skipping it
+/// is exact.
+struct ChangeTracker {
+  int stamp = 0;
+  std::vector<int> moved;       ///< |N|
+  std::vector<int> tri_seen;    ///< |E|
+  std::vector<Vec2> tri_sv;     ///< |E| singular values when last evaluated
+  std::vector<int> hinge_seen;  ///< |H|
+  std::vector<char> hinge_ok;   ///< |H|
+
+  ChangeTracker(const SheetModel& model, const Points3& x)
+      : moved(static_cast<std::size_t>(x.rows()), 0),
+        tri_seen(model.elements.size(), 0),
+        tri_sv(model.elements.size(), Vec2::Ones()),
+        hinge_seen(model.hinges.size(), 0),
+        hinge_ok(model.hinges.size(), 0) {}
+
+  /// Whether none of `nodes` moved since pass `seen` (and there was one).
+  template <class Nodes>
+  bool unmoved_since(const Nodes& nodes, int seen) const {
+    for (int n : nodes)
+      if (moved[static_cast<std::size_t>(n)] >= seen) return false;
+    return seen > 0;
+  }
+
+  /// Marks those of `nodes` whose row of x differs from its row of `before` as moved in pass k.
+  template <class Nodes, class Before>
+  void mark_moved(const Nodes& nodes, const Before& before, const Points3& x, int k) {
+    for (std::size_t c = 0; c < nodes.size(); ++c)
+      if (x.row(nodes[c]) != before.row(static_cast<Eigen::Index>(c)))
+        moved[static_cast<std::size_t>(nodes[c])] = k;
+  }
+
+  /// One colour at a time, its members in parallel (no two share a node); returns the
+  /// largest value `project` returned.
+  template <class Project>
+  double run(const std::vector<std::vector<int>>& colors, Project&& project) {
+    double worst = 0.0;
+    for (const auto& color : colors) {
+      ++stamp;
+      const double w = parallel_max(
+          static_cast<std::ptrdiff_t>(color.size()), 0.0,
+          [&](std::ptrdiff_t c) { return project(color[static_cast<std::size_t>(c)]); });
+      worst = std::max(worst, w);
+    }
+    return worst;
+  }
+};
+
+/// One sweep of triangle projections to singular values in [lower, upper] with over-relaxation
+/// omega; returns the worst violation.
+double triangle_sweep(const SheetModel& model, const std::vector<std::vector<int>>& colors,
+                      const std::vector<char>& pinned, const AddedMass* added, double lower,
+                      double upper, double omega, Points3& x, Points3* pinned_impulse,
+                      ChangeTracker& tracker) {
+  return tracker.run(colors, [&](int e) {
+    const MembraneElement& el = model.elements[static_cast<std::size_t>(e)];
+    const std::size_t ue = static_cast<std::size_t>(e);
+    if (tracker.unmoved_since(el.nodes, tracker.tri_seen[ue]) &&
+        within(tracker.tri_sv[ue], lower, upper))
+      return 0.0;
+    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> before;
+    for (int c = 0; c < 3; ++c) before.row(c) = x.row(el.nodes[static_cast<std::size_t>(c)]);
+    const double v = project_triangle(model, el, pinned, added, lower, upper, omega, x,
+                                      pinned_impulse, tracker.tri_sv[ue]);
+    tracker.tri_seen[ue] = tracker.stamp;
+    if (v > 0.0) tracker.mark_moved(el.nodes, before, x, tracker.stamp);
+    return v;
+  });
+}
+
+/// One sweep of hinge projections; returns 1 if any hinge was unfolded, else 0.
+double hinge_sweep(const SheetModel& model, const std::vector<std::vector<int>>& colors,
+                   const std::vector<char>& pinned, double max_fold, Points3& x,
+                   ChangeTracker& tracker) {
+  return tracker.run(colors, [&](int h) {
+    const Hinge& hg = model.hinges[static_cast<std::size_t>(h)];
+    const std::size_t uh = static_cast<std::size_t>(h);
+    if (tracker.hinge_ok[uh] && tracker.unmoved_since(hg.nodes, tracker.hinge_seen[uh])) return 0.0;
+    Eigen::Matrix<double, 4, 3, Eigen::RowMajor> before;
+    for (int c = 0; c < 4; ++c) before.row(c) = x.row(hg.nodes[static_cast<std::size_t>(c)]);
+    const bool hit = project_hinge(model, hg, pinned, max_fold, x);
+    tracker.hinge_seen[uh] = tracker.stamp;
+    tracker.hinge_ok[uh] = hit ? 0 : 1;
+    if (hit) tracker.mark_moved(hg.nodes, before, x, tracker.stamp);
+    return hit ? 1.0 : 0.0;
+  });
+}
+
+/// One sweep of spring projections to lengths in [lo, hi]·rest; returns 1 if any spring
+/// moved, else 0.
+double spring_sweep(const SheetModel& model, const std::vector<std::vector<int>>& colors,
+                    const std::vector<char>& pinned, double lo, double hi, Points3& x,
+                    ChangeTracker& tracker) {
+  return tracker.run(colors, [&](int k) {
+    const Spring& sp = model.springs[static_cast<std::size_t>(k)];
+    const Vec3 xa = x.row(sp.a), xb = x.row(sp.b);
+    const bool hit = project_spring(model, sp, pinned, lo, hi, x);
+    if (hit) {
+      if (x.row(sp.a) != xa.transpose())
+        tracker.moved[static_cast<std::size_t>(sp.a)] = tracker.stamp;
+      if (x.row(sp.b) != xb.transpose())
+        tracker.moved[static_cast<std::size_t>(sp.b)] = tracker.stamp;
+    }
+    return hit ? 1.0 : 0.0;
+  });
+}
+
+/// The largest and smallest singular value over all triangles at x (both 1 without
+/// triangles), reusing the tracker's where no node moved since they were computed.
+void final_stretch_range(const SheetModel& model, const Points3& x, const ChangeTracker& tracker,
+                         StrainLimitReport& rep) {
+  // Final stretch range: singular values cached where no node moved since they were computed.
+  const auto ne = static_cast<std::ptrdiff_t>(model.elements.size());
+  std::vector<Vec2> sv(model.elements.size());
+  parallel_for(ne, [&](std::ptrdiff_t e) {
+    const MembraneElement& el = model.elements[static_cast<std::size_t>(e)];
+    sv[static_cast<std::size_t>(e)] =
+        tracker.unmoved_since(el.nodes, tracker.tri_seen[static_cast<std::size_t>(e)])
+            ? tracker.tri_sv[static_cast<std::size_t>(e)]
+            : membrane_kinematics(x.row(el.nodes[0]), x.row(el.nodes[1]), x.row(el.nodes[2]),
+                                  el.rest)
+                  .singular_values;
+  });
+  rep.max_stretch = 1.0;
+  rep.min_stretch = 1.0;
+  if (ne > 0) {
+    rep.max_stretch = 0.0;
+    rep.min_stretch = 1e300;
+    for (const Vec2& s : sv) {
+      rep.max_stretch = std::max(rep.max_stretch, s.x());
+      rep.min_stretch = std::min(rep.min_stretch, s.y());
+    }
+  }
+}
+
 }  // namespace
 
 StrainLimiter::StrainLimiter(const SheetModel& model, const Integrator& integrator)
@@ -167,82 +306,18 @@ StrainLimitReport StrainLimiter::apply(const SheetModel& model, Points3& x, Poin
   if (pinned_impulse) *pinned_impulse = Points3::Zero(x.rows(), 3);
   StrainLimitReport rep;
   const double lo = opt.stretch_lo, hi = opt.stretch_hi;
-  // Change tracking, so that sweeps skip what cannot have changed: every colour pass has a
-  // stamp; a node records the pass that last moved it, a triangle or hinge the pass that last
-  // evaluated it and whether it was within bounds then. One that was within bounds and whose
-  // nodes have not moved since is within bounds still, and skipping it is exact.
-  int stamp = 0;
-  std::vector<int> moved(static_cast<std::size_t>(x.rows()), 0);
-  std::vector<int> tri_seen(model.elements.size(), 0);
-  std::vector<Vec2> tri_sv(model.elements.size(), Vec2::Ones());
-  std::vector<int> hinge_seen(model.hinges.size(), 0);
-  std::vector<char> hinge_ok(model.hinges.size(), 0);
-  auto unmoved_since = [&](const auto& nodes, int seen) {
-    for (int n : nodes)
-      if (moved[static_cast<std::size_t>(n)] >= seen) return false;
-    return seen > 0;
-  };
-  auto mark_moved = [&](const auto& nodes, const auto& before, int k) {
-    for (std::size_t c = 0; c < nodes.size(); ++c)
-      if (x.row(nodes[c]) != before.row(static_cast<Eigen::Index>(c)))
-        moved[static_cast<std::size_t>(nodes[c])] = k;
-  };
-  // One colour at a time, its members in parallel (no two share a node); returns the
-  // largest value `project` returned.
-  auto run = [&](const std::vector<std::vector<int>>& colors, auto&& project) {
-    double worst = 0.0;
-    for (const auto& color : colors) {
-      ++stamp;
-      const double w = parallel_max(
-          static_cast<std::ptrdiff_t>(color.size()), 0.0,
-          [&](std::ptrdiff_t c) { return project(color[static_cast<std::size_t>(c)]); });
-      worst = std::max(worst, w);
-    }
-    return worst;
-  };
-  auto triangles = [&](double lower, double upper, double omega) {
-    return run(elem_colors_, [&](int e) {
-      const MembraneElement& el = model.elements[static_cast<std::size_t>(e)];
-      const std::size_t ue = static_cast<std::size_t>(e);
-      if (unmoved_since(el.nodes, tri_seen[ue]) && within(tri_sv[ue], lower, upper)) return 0.0;
-      Eigen::Matrix<double, 3, 3, Eigen::RowMajor> before;
-      for (int c = 0; c < 3; ++c) before.row(c) = x.row(el.nodes[static_cast<std::size_t>(c)]);
-      const double v = project_triangle(model, el, pinned, added, lower, upper, omega, x,
-                                        pinned_impulse, tri_sv[ue]);
-      tri_seen[ue] = stamp;
-      if (v > 0.0) mark_moved(el.nodes, before, stamp);
-      return v;
-    });
-  };
+  ChangeTracker tracker(model, x);
   double omega = kOmega;
   std::vector<double> history;  // worst violation of each sweep
   for (int sweep = 0; sweep < opt.max_iterations; ++sweep) {
-    const double violation = triangles(lo, hi, omega);
+    const double violation = triangle_sweep(model, elem_colors_, pinned, added, lo, hi, omega, x,
+                                            pinned_impulse, tracker);
     history.push_back(violation);
     if (sweep >= kStallWindow && violation >= history[history.size() - 1 - kStallWindow])
       omega = 1.0;
-    const double folds = run(hinge_colors_, [&](int h) {
-      const Hinge& hg = model.hinges[static_cast<std::size_t>(h)];
-      const std::size_t uh = static_cast<std::size_t>(h);
-      if (hinge_ok[uh] && unmoved_since(hg.nodes, hinge_seen[uh])) return 0.0;
-      Eigen::Matrix<double, 4, 3, Eigen::RowMajor> before;
-      for (int c = 0; c < 4; ++c) before.row(c) = x.row(hg.nodes[static_cast<std::size_t>(c)]);
-      const bool hit = project_hinge(model, hg, pinned, opt.max_fold_rad, x);
-      hinge_seen[uh] = stamp;
-      hinge_ok[uh] = hit ? 0 : 1;
-      if (hit) mark_moved(hg.nodes, before, stamp);
-      return hit ? 1.0 : 0.0;
-    });
-    const double springs = run(spring_colors_, [&](int k) {
-      const Spring& sp = model.springs[static_cast<std::size_t>(k)];
-      const Vec3 xa = x.row(sp.a), xb = x.row(sp.b);
-      const bool hit = project_spring(model, sp, pinned, opt.spring_lo, opt.spring_hi, x);
-      if (hit) {
-        if (x.row(sp.a) != xa.transpose()) moved[static_cast<std::size_t>(sp.a)] = stamp;
-        if (x.row(sp.b) != xb.transpose()) moved[static_cast<std::size_t>(sp.b)] = stamp;
-      }
-      return hit ? 1.0 : 0.0;
-    });
+    const double folds = hinge_sweep(model, hinge_colors_, pinned, opt.max_fold_rad, x, tracker);
+    const double springs =
+        spring_sweep(model, spring_colors_, pinned, opt.spring_lo, opt.spring_hi, x, tracker);
     rep.sweeps = sweep + 1;
     if (violation == 0.0 && folds == 0.0 && springs == 0.0) break;
   }
@@ -252,34 +327,16 @@ StrainLimitReport StrainLimiter::apply(const SheetModel& model, Points3& x, Poin
   // never as a collapsed triangle.
   if (opt.max_iterations > 0)
     for (int sweep = 0; sweep < kAntiCollapseSweeps; ++sweep)
-      if (triangles(lo, std::numeric_limits<double>::infinity(), 1.0) == 0.0) break;
+      if (triangle_sweep(model, elem_colors_, pinned, added, lo,
+                         std::numeric_limits<double>::infinity(), 1.0, x, pinned_impulse,
+                         tracker) == 0.0)
+        break;
   if (dt > 0.0) {
     parallel_for(x.rows(),
                  [&](std::ptrdiff_t i) { v.row(i) += (x.row(i) - x_before.row(i)) / dt; });
     if (pinned_impulse) *pinned_impulse /= dt;
   }
-  // Final stretch range: singular values cached where no node moved since they were computed.
-  const auto ne = static_cast<std::ptrdiff_t>(model.elements.size());
-  std::vector<Vec2> sv(model.elements.size());
-  parallel_for(ne, [&](std::ptrdiff_t e) {
-    const MembraneElement& el = model.elements[static_cast<std::size_t>(e)];
-    sv[static_cast<std::size_t>(e)] =
-        unmoved_since(el.nodes, tri_seen[static_cast<std::size_t>(e)])
-            ? tri_sv[static_cast<std::size_t>(e)]
-            : membrane_kinematics(x.row(el.nodes[0]), x.row(el.nodes[1]), x.row(el.nodes[2]),
-                                  el.rest)
-                  .singular_values;
-  });
-  rep.max_stretch = 1.0;
-  rep.min_stretch = 1.0;
-  if (ne > 0) {
-    rep.max_stretch = 0.0;
-    rep.min_stretch = 1e300;
-    for (const Vec2& s : sv) {
-      rep.max_stretch = std::max(rep.max_stretch, s.x());
-      rep.min_stretch = std::min(rep.min_stretch, s.y());
-    }
-  }
+  final_stretch_range(model, x, tracker, rep);
   return rep;
 }
 
