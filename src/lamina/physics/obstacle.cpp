@@ -68,6 +68,134 @@ struct ContactPartial {
   double max_penetration = 0.0;
 };
 
+/// The triangles of `mesh` with non-zero area (|F'|×3); throws Error(InvalidScene) naming
+/// `where` for an index out of range or when none is left.
+Triangles usable_triangles(const TriangleSoup& mesh, const std::string& where) {
+  const Points3& V = mesh.V;
+  // Keep the triangles with valid indices and non-zero area; the others have no normal.
+  std::vector<int> keep;
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int i = mesh.F(f, k);
+      if (i < 0 || i >= V.rows())
+        throw Error(ErrorKind::InvalidScene, where,
+                    "triangle " + std::to_string(f) + " refers to vertex " + std::to_string(i) +
+                        " of " + std::to_string(V.rows()));
+    }
+    const Vec3 a = V.row(mesh.F(f, 0)), b = V.row(mesh.F(f, 1)), c = V.row(mesh.F(f, 2));
+    const Vec3 ab = b - a, ac = c - a;
+    if (ab.cross(ac).norm() > 1e-14 * ab.norm() * ac.norm()) keep.push_back(static_cast<int>(f));
+  }
+  if (keep.empty())
+    throw Error(ErrorKind::InvalidScene, where, "the mesh has no triangle with non-zero area");
+  Triangles F(static_cast<Eigen::Index>(keep.size()), 3);
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    F.row(static_cast<Eigen::Index>(i)) = mesh.F.row(keep[i]);
+  return F;
+}
+
+/// One substep's contact with one obstacle, node by node (resolve_contacts' arrays: |N|×3
+/// world positions and velocities, |N| masses, pinned flags and margins).
+struct NodeContacts {
+  const ObstacleShape& shape;
+  const RigidPose& pose_start;
+  const RigidPose& pose_end;
+  const Vec3& obstacle_velocity;
+  double friction;
+  const std::vector<double>& node_margin;
+  const Points3& x_start;
+  Points3& x;
+  Points3& v;
+  const std::vector<double>& mass;
+  const std::vector<char>& pinned;
+  double shell_offset;  ///< from an open shell's mid-surface to its faces; 0 for solids
+  Vec3 omega;           ///< the body's angular velocity over the substep
+  Vec3 reference;       ///< the body's reference point at pose_end, which moves at
+                        ///< obstacle_velocity
+
+  /// Whether a node moving from local_start to local_end (local frame) needs moving out to
+  /// `margin`; if so, where to (target), along which normal, and how deep it was.
+  bool find_contact(const Vec3& local_start, const Vec3& local_end, double margin, Vec3& target,
+                    Vec3& normal, double& depth) const {
+    const double reach = margin + shell_offset;
+    // Tunnelling first: a path that crosses into the body goes back to the side it came
+    // from, onto the tangent plane at the crossing (outside a convex body), pushed out by
+    // the margin.
+    bool contact = false;
+    SurfaceCrossing crossing;
+    const bool start_outside =
+        !shape.is_solid() || shape.local_signed_distance(local_start, nullptr) >= 0.0;
+    if (start_outside && shape.first_crossing(local_start, local_end, &crossing)) {
+      const double height = (local_end - crossing.point).dot(crossing.normal);
+      if (height < reach) {
+        contact = true;
+        normal = crossing.normal;
+        depth = std::max(0.0, shell_offset - height);
+        target = local_end + (reach - height) * normal;
+        // On a non-convex mesh the tangent plane may cut the body elsewhere: then the
+        // crossing point itself is the safe place.
+        if (shape.local_signed_distance(target, nullptr) < margin - 1e-9 * std::max(margin, 1e-3))
+          target = crossing.point + reach * normal;
+      }
+    }
+    if (!contact) {
+      Vec3 n_end;
+      const double d_end = shape.local_signed_distance(local_end, &n_end);
+      if (d_end < margin) {
+        contact = true;
+        normal = n_end;
+        depth = std::max(0.0, -d_end);
+        target = local_end + (margin - d_end) * normal;
+      }
+    }
+    return contact;
+  }
+
+  /// One node: moves it out and updates its velocity and the chunk totals if in contact.
+  void treat(std::ptrdiff_t i, ContactPartial& total) const {
+    if (pinned[static_cast<std::size_t>(i)]) return;
+    const double margin = node_margin[static_cast<std::size_t>(i)];
+    const Vec3 local_start = pose_start.apply_inverse(x_start.row(i).transpose());
+    const Vec3 local_end = pose_end.apply_inverse(x.row(i).transpose());
+    Vec3 target, normal;
+    double depth = 0.0;
+    if (!find_contact(local_start, local_end, margin, target, normal, depth)) return;
+
+    // A few more normal projections settle nodes near concave features or edges.
+    for (int it = 0; it < 4; ++it) {
+      Vec3 n_now;
+      const double d_now = shape.local_signed_distance(target, &n_now);
+      if (d_now >= margin) break;
+      target += (margin - d_now) * n_now;
+      normal = n_now;
+    }
+    x.row(i) = pose_end.apply(target).transpose();
+
+    // Velocity response relative to the body's surface where the node ends: a spinning
+    // body drags the sheet by friction at its ω × r surface speed.
+    const Vec3 n_world = pose_end.rotate(normal);
+    const Vec3 surface_velocity =
+        obstacle_velocity + omega.cross(Vec3(x.row(i).transpose()) - reference);
+    const Vec3 v_old = v.row(i).transpose();
+    const Vec3 v_rel = v_old - surface_velocity;
+    const double vn = v_rel.dot(n_world);
+    Vec3 v_new = v_old;
+    if (vn < 0.0) {
+      // Inelastic: the approaching normal speed is removed; Coulomb friction takes up to
+      // μ·|Δv_n| of tangential speed and never reverses it.
+      const Vec3 v_tan = v_rel - vn * n_world;
+      const double speed = v_tan.norm();
+      const double keep = speed > 0.0 ? std::max(0.0, 1.0 - friction * (-vn) / speed) : 0.0;
+      v_new = surface_velocity + keep * v_tan;
+      v.row(i) = v_new.transpose();
+    }
+    total.contacts += 1;
+    total.nodes.push_back(static_cast<int>(i));
+    total.impulse += mass[static_cast<std::size_t>(i)] * (v_new - v_old);
+    total.max_penetration = std::max(total.max_penetration, depth);
+  }
+};
+
 }  // namespace
 
 ObstacleShape::ObstacleShape(const Obstacle& obstacle, const TriangleSoup* mesh,
@@ -97,19 +225,7 @@ ObstacleShape::ObstacleShape(const Obstacle& obstacle, const TriangleSoup* mesh,
       center_ = obstacle.center;
       half_ = 0.5 * obstacle.size;
       centroid_ = center_;
-      // Twelve edges: along each axis, one for each sign pair of the other two.
-      for (int axis = 0; axis < 3; ++axis)
-        for (int s1 = -1; s1 <= 1; s1 += 2)
-          for (int s2 = -1; s2 <= 1; s2 += 2) {
-            Vec3 sign = Vec3::Zero();
-            sign[(axis + 1) % 3] = s1;
-            sign[(axis + 2) % 3] = s2;
-            Vec3 a = center_ + sign.cwiseProduct(half_), b = a;
-            a[axis] -= half_[axis];
-            b[axis] += half_[axis];
-            box_edges_.push_back({a, b, sign.normalized()});
-          }
-      feature_bounds_ = Eigen::AlignedBox3d(center_ - half_, center_ + half_);
+      set_box_edges();
       return;
     case Obstacle::Type::Mesh:
       break;
@@ -119,29 +235,30 @@ ObstacleShape::ObstacleShape(const Obstacle& obstacle, const TriangleSoup* mesh,
   if (!mesh) throw Error(ErrorKind::InvalidScene, where, "a mesh obstacle needs its triangles");
   if (!(shell_half_thickness >= 0.0))
     throw Error(ErrorKind::InvalidScene, where, "the shell half-thickness must be ≥ 0");
-  const Points3& V = mesh->V;
+  set_mesh(*mesh, where);
+}
+
+void ObstacleShape::set_box_edges() {
+  // Twelve edges: along each axis, one for each sign pair of the other two.
+  for (int axis = 0; axis < 3; ++axis)
+    for (int s1 = -1; s1 <= 1; s1 += 2)
+      for (int s2 = -1; s2 <= 1; s2 += 2) {
+        Vec3 sign = Vec3::Zero();
+        sign[(axis + 1) % 3] = s1;
+        sign[(axis + 2) % 3] = s2;
+        Vec3 a = center_ + sign.cwiseProduct(half_), b = a;
+        a[axis] -= half_[axis];
+        b[axis] += half_[axis];
+        box_edges_.push_back({a, b, sign.normalized()});
+      }
+  feature_bounds_ = Eigen::AlignedBox3d(center_ - half_, center_ + half_);
+}
+
+void ObstacleShape::set_mesh(const TriangleSoup& mesh, const std::string& where) {
+  const Points3& V = mesh.V;
   if (!V.allFinite())
     throw Error(ErrorKind::InvalidScene, where, "the mesh has non-finite vertex coordinates");
-
-  // Keep the triangles with valid indices and non-zero area; the others have no normal.
-  std::vector<int> keep;
-  for (Eigen::Index f = 0; f < mesh->F.rows(); ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const int i = mesh->F(f, k);
-      if (i < 0 || i >= V.rows())
-        throw Error(ErrorKind::InvalidScene, where,
-                    "triangle " + std::to_string(f) + " refers to vertex " + std::to_string(i) +
-                        " of " + std::to_string(V.rows()));
-    }
-    const Vec3 a = V.row(mesh->F(f, 0)), b = V.row(mesh->F(f, 1)), c = V.row(mesh->F(f, 2));
-    const Vec3 ab = b - a, ac = c - a;
-    if (ab.cross(ac).norm() > 1e-14 * ab.norm() * ac.norm()) keep.push_back(static_cast<int>(f));
-  }
-  if (keep.empty())
-    throw Error(ErrorKind::InvalidScene, where, "the mesh has no triangle with non-zero area");
-  Triangles F(static_cast<Eigen::Index>(keep.size()), 3);
-  for (std::size_t i = 0; i < keep.size(); ++i)
-    F.row(static_cast<Eigen::Index>(i)) = mesh->F.row(keep[i]);
+  Triangles F = usable_triangles(mesh, where);
   const int nf = static_cast<int>(F.rows());
 
   // A closed mesh is a solid; make its winding outward (positive volume).
@@ -158,6 +275,20 @@ ObstacleShape::ObstacleShape(const Obstacle& obstacle, const TriangleSoup* mesh,
     pair_half_edges(F, &partner);
   }
 
+  set_mesh_normals(V, F, partner);
+  bvh_ = TriangleBvh(V, F);
+  // Each edge once: the half-edge whose partner has the higher index keeps it.
+  mesh_edge_owner_.assign(static_cast<std::size_t>(3 * nf), 0);
+  for (int e = 0; e < 3 * nf; ++e) {
+    const int other = partner[static_cast<std::size_t>(e)];
+    mesh_edge_owner_[static_cast<std::size_t>(e)] = (other < 0 || e < other) ? 1 : 0;
+  }
+  if (solid_) feature_bounds_ = bvh_.bounds();
+}
+
+void ObstacleShape::set_mesh_normals(const Points3& V, const Triangles& F,
+                                     const std::vector<int>& partner) {
+  const int nf = static_cast<int>(F.rows());
   // Face normals, then the angle-weighted pseudo-normals of edges and vertices.
   face_normal_.resize(static_cast<std::size_t>(nf));
   vertex_normal_.assign(static_cast<std::size_t>(V.rows()), Vec3::Zero());
@@ -189,14 +320,6 @@ ObstacleShape::ObstacleShape(const Obstacle& obstacle, const TriangleSoup* mesh,
     edge_normal_[static_cast<std::size_t>(e)] =
         other < 0 ? own : Vec3(own + face_normal_[static_cast<std::size_t>(other / 3)]);
   }
-  bvh_ = TriangleBvh(V, F);
-  // Each edge once: the half-edge whose partner has the higher index keeps it.
-  mesh_edge_owner_.assign(static_cast<std::size_t>(3 * nf), 0);
-  for (int e = 0; e < 3 * nf; ++e) {
-    const int other = partner[static_cast<std::size_t>(e)];
-    mesh_edge_owner_[static_cast<std::size_t>(e)] = (other < 0 || e < other) ? 1 : 0;
-  }
-  if (solid_) feature_bounds_ = bvh_.bounds();
 }
 
 void ObstacleShape::feature_edges_near(const Eigen::AlignedBox3d& box,
@@ -402,82 +525,9 @@ ContactResult resolve_contacts(const ObstacleShape& shape, const RigidPose& pose
   const Eigen::AngleAxisd turn(Mat3(pose_end.rotation * pose_start.rotation.transpose()));
   const Vec3 omega = (turn.angle() / dt) * turn.axis();
   const Vec3 reference = pose_end.apply(shape.centroid());
-
-  // One node: moves it out and updates its velocity and the chunk totals if in contact.
-  auto treat = [&](std::ptrdiff_t i, ContactPartial& total) {
-    if (pinned[static_cast<std::size_t>(i)]) return;
-    const double margin = node_margin[static_cast<std::size_t>(i)];
-    const double reach = margin + shell_offset;
-    const Vec3 local_start = pose_start.apply_inverse(x_start.row(i).transpose());
-    const Vec3 local_end = pose_end.apply_inverse(x.row(i).transpose());
-
-    // Tunnelling first: a path that crosses into the body goes back to the side it came
-    // from, onto the tangent plane at the crossing (outside a convex body), pushed out by
-    // the margin.
-    Vec3 target, normal;
-    double depth = 0.0;
-    bool contact = false;
-    SurfaceCrossing crossing;
-    const bool start_outside =
-        !shape.is_solid() || shape.local_signed_distance(local_start, nullptr) >= 0.0;
-    if (start_outside && shape.first_crossing(local_start, local_end, &crossing)) {
-      const double height = (local_end - crossing.point).dot(crossing.normal);
-      if (height < reach) {
-        contact = true;
-        normal = crossing.normal;
-        depth = std::max(0.0, shell_offset - height);
-        target = local_end + (reach - height) * normal;
-        // On a non-convex mesh the tangent plane may cut the body elsewhere: then the
-        // crossing point itself is the safe place.
-        if (shape.local_signed_distance(target, nullptr) < margin - 1e-9 * std::max(margin, 1e-3))
-          target = crossing.point + reach * normal;
-      }
-    }
-    if (!contact) {
-      Vec3 n_end;
-      const double d_end = shape.local_signed_distance(local_end, &n_end);
-      if (d_end < margin) {
-        contact = true;
-        normal = n_end;
-        depth = std::max(0.0, -d_end);
-        target = local_end + (margin - d_end) * normal;
-      }
-    }
-    if (!contact) return;
-
-    // A few more normal projections settle nodes near concave features or edges.
-    for (int it = 0; it < 4; ++it) {
-      Vec3 n_now;
-      const double d_now = shape.local_signed_distance(target, &n_now);
-      if (d_now >= margin) break;
-      target += (margin - d_now) * n_now;
-      normal = n_now;
-    }
-    x.row(i) = pose_end.apply(target).transpose();
-
-    // Velocity response relative to the body's surface where the node ends: a spinning
-    // body drags the sheet by friction at its ω × r surface speed.
-    const Vec3 n_world = pose_end.rotate(normal);
-    const Vec3 surface_velocity =
-        obstacle_velocity + omega.cross(Vec3(x.row(i).transpose()) - reference);
-    const Vec3 v_old = v.row(i).transpose();
-    const Vec3 v_rel = v_old - surface_velocity;
-    const double vn = v_rel.dot(n_world);
-    Vec3 v_new = v_old;
-    if (vn < 0.0) {
-      // Inelastic: the approaching normal speed is removed; Coulomb friction takes up to
-      // μ·|Δv_n| of tangential speed and never reverses it.
-      const Vec3 v_tan = v_rel - vn * n_world;
-      const double speed = v_tan.norm();
-      const double keep = speed > 0.0 ? std::max(0.0, 1.0 - friction * (-vn) / speed) : 0.0;
-      v_new = surface_velocity + keep * v_tan;
-      v.row(i) = v_new.transpose();
-    }
-    total.contacts += 1;
-    total.nodes.push_back(static_cast<int>(i));
-    total.impulse += mass[static_cast<std::size_t>(i)] * (v_new - v_old);
-    total.max_penetration = std::max(total.max_penetration, depth);
-  };
+  const NodeContacts contacts{
+      shape, pose_start, pose_end, obstacle_velocity, friction, node_margin, x_start, x,
+      v,     mass,       pinned,   shell_offset,      omega,    reference};
 
   // Fixed chunks, summed in chunk order: the same bits for any number of threads.
   const std::ptrdiff_t chunks = (n + kChunk - 1) / kChunk;
@@ -485,7 +535,7 @@ ContactResult resolve_contacts(const ObstacleShape& shape, const RigidPose& pose
   tbb::parallel_for(std::ptrdiff_t(0), chunks, [&](std::ptrdiff_t c) {
     const std::ptrdiff_t lo = c * kChunk, hi = std::min(n, lo + kChunk);
     ContactPartial& total = partial[static_cast<std::size_t>(c)];
-    for (std::ptrdiff_t i = lo; i < hi; ++i) treat(i, total);
+    for (std::ptrdiff_t i = lo; i < hi; ++i) contacts.treat(i, total);
   });
   ContactResult result;
   for (const ContactPartial& p : partial) {
@@ -642,6 +692,92 @@ FacePush overlap_push(const ObstacleShape& shape, const Vec3 P[3], const Vec3& n
   return best;
 }
 
+/// The push back over the deepest corner of `edges` that crossed triangle T during the
+/// substep (relative motion): T spans S (unit normal n_s) at the start and P (n_t) at the
+/// end, its corners having moved at most `travel`. Depth 0 if no corner crossed.
+FacePush crossing_push(const Vec3 P[3], const Vec3 S[3], const Vec3& n_t, const Vec3& n_s,
+                       double travel, const std::vector<ObstacleShape::FeatureEdge>& edges,
+                       double margin) {
+  FacePush crossed;
+  for (const auto& e : edges) {
+    // Corners that crossed T during the substep (relative motion): on opposite sides of
+    // T's plane at the start and the end, over T both times, and no farther from it than
+    // T moved (a turning triangle swings its plane past far points without meeting them).
+    for (const Vec3& c : {e.a, e.b}) {
+      const double before = (c - S[0]).dot(n_s), after = (c - P[0]).dot(n_t);
+      if (!(before * after < 0.0)) continue;
+      if (std::abs(before) + std::abs(after) > travel + margin) continue;
+      const Vec3 q = c - after * n_t;
+      const Vec3 lambda = barycentric(q, P);
+      if (lambda.minCoeff() < 0.0 || barycentric(c - before * n_s, S).minCoeff() < 0.0) continue;
+      const double side = before > 0.0 ? 1.0 : -1.0;
+      const double depth = std::abs(after) + margin;
+      if (depth > crossed.depth) {
+        crossed.depth = depth;
+        crossed.direction = -side * n_t;  // T moves past the corner, back to where it was
+        crossed.lambda = lambda;
+      }
+    }
+  }
+  return crossed;
+}
+
+/// Moves the free corners of triangle t (local positions `local`, total moves `push`, |N|
+/// each) as a point of it would move by `best`; false if its free corners carry none of it.
+bool move_triangle(const std::array<int, 3>& t, const FacePush& best,
+                   const std::vector<char>& pinned, std::vector<Vec3>& local,
+                   std::vector<Vec3>& push) {
+  double norm2 = 0.0;
+  for (int k = 0; k < 3; ++k)
+    if (!pinned[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])])
+      norm2 += best.lambda[k] * best.lambda[k];
+  if (!(norm2 > 1e-12)) return false;
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t n = static_cast<std::size_t>(t[static_cast<std::size_t>(k)]);
+    if (pinned[n]) continue;
+    const Vec3 d = (best.lambda[k] / norm2 * best.depth) * best.direction;
+    local[n] += d;
+    push[n] += d;
+  }
+  return true;
+}
+
+/// One triangle t of a face-contact pass: pushes it off the body's feature edges (found
+/// into `edges`) when they poke through it or crossed it; `reach` is the box the body's
+/// features can touch. Returns whether it moved.
+bool push_triangle(const ObstacleShape& shape, const std::array<int, 3>& t, double margin,
+                   const Eigen::AlignedBox3d& reach, const std::vector<char>& pinned,
+                   const std::vector<Vec3>& local_start, std::vector<Vec3>& local,
+                   std::vector<Vec3>& push, std::vector<ObstacleShape::FeatureEdge>& edges) {
+  Vec3 P[3], S[3];
+  Eigen::AlignedBox3d box;
+  bool any_free = false;
+  for (int k = 0; k < 3; ++k) {
+    P[k] = local[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+    S[k] = local_start[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+    box.extend(P[k]);
+    box.extend(S[k]);
+    any_free = any_free || !pinned[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
+  }
+  if (!any_free || !box.intersects(reach)) return false;
+  const Vec3 cross = (P[1] - P[0]).cross(P[2] - P[0]);
+  const Vec3 cross_start = (S[1] - S[0]).cross(S[2] - S[0]);
+  if (!(cross.norm() > 0.0) || !(cross_start.norm() > 0.0)) return false;
+  const Vec3 n_t = cross.normalized(), n_s = cross_start.normalized();
+  double travel = 0.0;  // how far T's corners moved relative to the body
+  for (int k = 0; k < 3; ++k) travel = std::max(travel, (P[k] - S[k]).norm());
+  box.min().array() -= margin;
+  box.max().array() += margin;
+  edges.clear();
+  shape.feature_edges_near(box, &edges);
+  FacePush best = overlap_push(shape, P, n_t, edges, margin);
+  // A corner's crossing says which side T belongs on: it wins.
+  const FacePush crossed = crossing_push(P, S, n_t, n_s, travel, edges, margin);
+  if (crossed.depth > 0.0) best = crossed;
+  if (best.depth <= 0.0) return false;
+  return move_triangle(t, best, pinned, local, push);
+}
+
 }  // namespace
 
 ContactResult resolve_face_contacts(const ObstacleShape& shape, const RigidPose& pose_start,
@@ -667,67 +803,9 @@ ContactResult resolve_face_contacts(const ObstacleShape& shape, const RigidPose&
   constexpr int kPasses = 8;
   for (int pass = 0; pass < kPasses; ++pass) {
     bool moved_any = false;
-    for (const auto& t : triangles) {
-      Vec3 P[3], S[3];
-      Eigen::AlignedBox3d box;
-      bool any_free = false;
-      for (int k = 0; k < 3; ++k) {
-        P[k] = local[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
-        S[k] = local_start[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
-        box.extend(P[k]);
-        box.extend(S[k]);
-        any_free = any_free || !pinned[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])];
-      }
-      if (!any_free || !box.intersects(reach)) continue;
-      const Vec3 cross = (P[1] - P[0]).cross(P[2] - P[0]);
-      const Vec3 cross_start = (S[1] - S[0]).cross(S[2] - S[0]);
-      if (!(cross.norm() > 0.0) || !(cross_start.norm() > 0.0)) continue;
-      const Vec3 n_t = cross.normalized(), n_s = cross_start.normalized();
-      double travel = 0.0;  // how far T's corners moved relative to the body
-      for (int k = 0; k < 3; ++k) travel = std::max(travel, (P[k] - S[k]).norm());
-      box.min().array() -= margin;
-      box.max().array() += margin;
-      edges.clear();
-      shape.feature_edges_near(box, &edges);
-      FacePush best = overlap_push(shape, P, n_t, edges, margin);
-      FacePush crossed;  // a corner's crossing says which side T belongs on: it wins
-      for (const auto& e : edges) {
-        // Corners that crossed T during the substep (relative motion): on opposite sides of
-        // T's plane at the start and the end, over T both times, and no farther from it than
-        // T moved (a turning triangle swings its plane past far points without meeting them).
-        for (const Vec3& c : {e.a, e.b}) {
-          const double before = (c - S[0]).dot(n_s), after = (c - P[0]).dot(n_t);
-          if (!(before * after < 0.0)) continue;
-          if (std::abs(before) + std::abs(after) > travel + margin) continue;
-          const Vec3 q = c - after * n_t;
-          const Vec3 lambda = barycentric(q, P);
-          if (lambda.minCoeff() < 0.0 || barycentric(c - before * n_s, S).minCoeff() < 0.0)
-            continue;
-          const double side = before > 0.0 ? 1.0 : -1.0;
-          const double depth = std::abs(after) + margin;
-          if (depth > crossed.depth) {
-            crossed.depth = depth;
-            crossed.direction = -side * n_t;  // T moves past the corner, back to where it was
-            crossed.lambda = lambda;
-          }
-        }
-      }
-      if (crossed.depth > 0.0) best = crossed;
-      if (best.depth <= 0.0) continue;
-      double norm2 = 0.0;
-      for (int k = 0; k < 3; ++k)
-        if (!pinned[static_cast<std::size_t>(t[static_cast<std::size_t>(k)])])
-          norm2 += best.lambda[k] * best.lambda[k];
-      if (!(norm2 > 1e-12)) continue;
-      for (int k = 0; k < 3; ++k) {
-        const std::size_t n = static_cast<std::size_t>(t[static_cast<std::size_t>(k)]);
-        if (pinned[n]) continue;
-        const Vec3 d = (best.lambda[k] / norm2 * best.depth) * best.direction;
-        local[n] += d;
-        push[n] += d;
-      }
-      moved_any = true;
-    }
+    for (const auto& t : triangles)
+      if (push_triangle(shape, t, margin, reach, pinned, local_start, local, push, edges))
+        moved_any = true;
     if (!moved_any) break;
   }
   for (std::ptrdiff_t i = 0; i < N; ++i) {

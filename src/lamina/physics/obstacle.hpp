@@ -3,6 +3,7 @@
 /// planes, boxes and triangle meshes, and the contact step that leaves no sheet node inside
 /// an obstacle at the end of a substep.
 #include <array>
+#include <string>
 #include <vector>
 
 #include "lamina/core/types.hpp"
@@ -92,6 +93,14 @@ class ObstacleShape {
 
  private:
   double mesh_signed_distance(const Vec3& p, Vec3* normal) const;
+  /// A box's twelve edges and feature bounds, from center_ and half_.
+  void set_box_edges();
+  /// A mesh obstacle from `mesh` (its usable triangles; errors name `where`): winding,
+  /// normals, centroid, BVH and edges.
+  void set_mesh(const TriangleSoup& mesh, const std::string& where);
+  /// Face, edge and vertex normals and the centroid of mesh (V |V|×3, F |F|×3) whose
+  /// half-edges pair up as `partner` (3|F|, −1 for none).
+  void set_mesh_normals(const Points3& V, const Triangles& F, const std::vector<int>& partner);
 
   Obstacle::Type type_;
   bool solid_ = true;
