@@ -13,6 +13,7 @@
 #include "lamina/fracture/sheet.hpp"
 #include "lamina/fracture/stress_relaxation.hpp"
 #include "lamina/mesh/mesh_edges.hpp"
+#include "lamina/physics/integrator.hpp"
 #include "lamina/scene/scene_io.hpp"
 #include "support/test_support.hpp"
 
@@ -238,6 +239,52 @@ TEST(CutLoop, RelaxationFreesExactlyTheNodesNearTheNewCrack) {
     }
     EXPECT_GE(freed, radius > 0.0 ? 20 : 1);
   }
+}
+
+/// Elastic energy (membrane, bending, springs) of the sheet, J.
+double elastic_energy(const SheetData& sheet) {
+  return Integrator(sheet.model, AmgOptions{}).elastic_energy(sheet.model, sheet.state.x);
+}
+
+/// Kinetic plus elastic energy of the sheet, J.
+double sheet_energy(const SheetData& sheet) {
+  double kinetic = 0.0;
+  for (int n = 0; n < sheet.model.num_nodes(); ++n)
+    kinetic +=
+        0.5 * sheet.model.mass[static_cast<std::size_t>(n)] * sheet.state.v.row(n).squaredNorm();
+  return kinetic + elastic_energy(sheet);
+}
+
+TEST(CutLoop, NoCutAddsEnergyInAViolentTear) {
+  // Three times the strain that starts the tear, with the sheet moving: every node is over
+  // its threshold. Each call of the loop makes one cut and relaxes it.
+  const Scene scene = plate(R"({"max_cuts_per_frame": 1, "relaxation_radius": 0.02})", kWeakPaper);
+  SheetData sheet = make_sheet(scene);
+  stretch(sheet, 0.03);
+  for (int n = 0; n < sheet.model.num_nodes(); ++n)
+    sheet.state.v.row(n) = Vec3(0.0, 0.5 * sheet.state.x(n, 1), 0.02);
+  ASSERT_GT(nodes_over(tests_of(sheet, scene)), 500);
+  int cuts = 0;
+  double released = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    const double before = sheet_energy(sheet), elastic_before = elastic_energy(sheet);
+    const CutLoopReport report = run_cut_loop(sheet, scene);
+    const double after = sheet_energy(sheet), elastic_after = elastic_energy(sheet);
+    cuts += static_cast<int>(report.cuts.size());
+    EXPECT_LE(after, before * (1.0 + 1e-12)) << "cut " << k << " added " << after - before << " J";
+    // The elastic energy the sheet lost is, to 10 %, what the cut's relaxation
+    // reports having released: inserting the crack re-triangulates a few faces around it, and
+    // the new faces interpolate the old ones' deformation only approximately (up to 5.4 % of the
+    // release here, either way).
+    ASSERT_EQ(report.cuts.size(), 1u);
+    EXPECT_NEAR(report.cuts[0].released_energy, elastic_before - elastic_after,
+                0.1 * (elastic_before - elastic_after))
+        << k;
+    EXPECT_GT(report.cuts[0].dissipated_energy, 0.0);
+    released += before - after;
+  }
+  EXPECT_EQ(cuts, 40);
+  EXPECT_GT(released, 0.0);
 }
 
 }  // namespace

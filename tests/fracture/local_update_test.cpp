@@ -47,29 +47,27 @@ struct Sheet {
   Points3 x, v;
 };
 
-struct Textures {
-  std::vector<TextureField> toughness, angle;
-};
-
-Textures textures(const Scene& scene) {
-  Textures t;
+/// Each layer's textures, with seeds of their own.
+std::vector<LayerTextures> textures(const Scene& scene) {
+  std::vector<LayerTextures> t;
   for (int l = 0; l < 2; ++l) {
     const Material& m = scene.layer_material(l);
-    t.toughness.emplace_back(m.toughness_texture, 11 + static_cast<std::uint64_t>(l));
-    t.angle.emplace_back(m.anisotropy.angle_texture, 21 + static_cast<std::uint64_t>(l));
+    const auto salt = static_cast<std::uint64_t>(l);
+    t.push_back({TextureField(m.toughness_texture, 11 + salt),
+                 TextureField(m.anisotropy.angle_texture, 21 + salt),
+                 TextureField(m.fracture_energy_texture, 31 + salt)});
   }
   return t;
 }
 
-void build_all(const Scene& scene, const Textures& tex, Sheet& s) {
+void build_all(const Scene& scene, const std::vector<LayerTextures>& tex, Sheet& s) {
   s.fans = std::make_unique<VertexFans>(s.mesh, 2);
   s.layers.clear();
   s.fields.clear();
   for (int l = 0; l < 2; ++l) {
     s.layers.push_back(build_layer_topology(s.mesh, l));
-    s.fields.push_back(layer_fracture_fields(s.mesh, scene.layer_material(l),
-                                             tex.toughness[static_cast<std::size_t>(l)],
-                                             tex.angle[static_cast<std::size_t>(l)]));
+    s.fields.push_back(
+        layer_fracture_fields(s.mesh, scene.layer_material(l), tex[static_cast<std::size_t>(l)]));
   }
   s.model = build_sheet_model(scene, s.mesh, s.layers);
 }
@@ -137,7 +135,7 @@ void expect_same_model(const SheetModel& a, const SheetModel& b) {
 
 TEST(LocalUpdate, EqualsBuildingFromScratchAfterEveryCutAndRefinement) {
   const Scene scene = two_layer_scene();
-  const Textures tex = textures(scene);
+  const std::vector<LayerTextures> tex = textures(scene);
   test::CutSquare square(3, test::DrawOrder::XFirst);
   Sheet sheet;
   sheet.mesh = square.t.extract();
@@ -174,9 +172,9 @@ TEST(LocalUpdate, EqualsBuildingFromScratchAfterEveryCutAndRefinement) {
       ASSERT_EQ(local.layers[lu].corner_node, full.layers[lu].corner_node) << "layer " << l;
       ASSERT_EQ(local.layers[lu].node_vertex, full.layers[lu].node_vertex) << "layer " << l;
       local.fields.push_back(update_fracture_fields(sheet.fields[lu], local.mesh, *change,
-                                                    scene.layer_material(l), tex.toughness[lu],
-                                                    tex.angle[lu]));
+                                                    scene.layer_material(l), tex[lu]));
       ASSERT_EQ(local.fields[lu].toughness, full.fields[lu].toughness);
+      ASSERT_EQ(local.fields[lu].fracture_energy, full.fields[lu].fracture_energy);
       ASSERT_EQ(local.fields[lu].transform.size(), full.fields[lu].transform.size());
       for (std::size_t f = 0; f < full.fields[lu].transform.size(); ++f)
         ASSERT_TRUE(same_matrix(local.fields[lu].transform[f], full.fields[lu].transform[f]));
@@ -264,7 +262,7 @@ TEST(LocalUpdate, EqualsBuildingFromScratchAfterEveryCutAndRefinement) {
 // every kind of node occurs.
 TEST(LocalUpdate, ScreenedRatiosAreExactFromTheFloorUpAndBoundsBelowIt) {
   const Scene scene = two_layer_scene();
-  const Textures tex = textures(scene);
+  const std::vector<LayerTextures> tex = textures(scene);
   test::CutSquare square(3, test::DrawOrder::XFirst);
   for (int k = 0; k < 40; ++k) square.cut();
   Sheet sheet;

@@ -26,6 +26,10 @@ TEST(SceneDefaults, MinimalSceneGetsTableOneMaterial) {
   EXPECT_FALSE(m.bending_stiffness.has_value());
   EXPECT_DOUBLE_EQ(m.toughness, 15.0);  // N/m: Table 1 paper cracks at about 3.4 % strain
   EXPECT_EQ(m.toughness_texture.kind, Texture::Kind::None);
+  // J/m²: with E 1.75 MPa and the strength 15 N/m / 0.25 mm = 60 kPa, ℓ_ch = E·G_c/σ² = 2.9 cm,
+  // about what real paper has (5 GPa, 40 MPa, 10 kJ/m²: 3 cm).
+  EXPECT_DOUBLE_EQ(m.fracture_energy, 60.0);
+  EXPECT_EQ(m.fracture_energy_texture.kind, Texture::Kind::None);
   EXPECT_EQ(m.anisotropy.angle_texture.kind, Texture::Kind::None);
   EXPECT_EQ(m.anisotropy.scales, Vec2(1, 1));
 }

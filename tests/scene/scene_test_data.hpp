@@ -22,16 +22,21 @@ inline nlohmann::json full_scene_json(const std::filesystem::path& dir) {
                 "thickness": 0.0003, "rayleigh_alpha": 0.4, "rayleigh_beta": 0.05,
                 "air_drag": 0.9, "bending_stiffness": 0.001, "toughness": 3.5,
                 "toughness_texture": {"image": "IMAGE", "size": [0.5, 0.25]},
+                "fracture_energy": 25,
+                "fracture_energy_texture": {"image": "IMAGE", "size": [0.3, 0.3]},
                 "anisotropy": {"fibre_angle_deg": 30, "scales": [1.2, 0.8],
                                "angle_texture": {"noise": {"scale": 0.02, "amplitude": 0.3}}}},
       "foil": {"density": 1200, "youngs_modulus": 2e6, "poisson_ratio": 0.2,
                "thickness": 0.0002, "rayleigh_alpha": 0.5, "rayleigh_beta": 0.1,
                "air_drag": 0.9995, "bending_stiffness": "auto", "toughness": 20,
+               "fracture_energy": 90,
                "anisotropy": {"fibre_angle_deg": 0, "scales": [1, 1]}},
       "leather": {"density": 900, "youngs_modulus": 1.6e6, "poisson_ratio": 0,
                   "thickness": 0.001, "rayleigh_alpha": 0, "rayleigh_beta": 0,
                   "air_drag": 1, "bending_stiffness": 0, "toughness": 50,
                   "toughness_texture": {"noise": {"scale": 0.1, "amplitude": 0.5}},
+                  "fracture_energy": 400,
+                  "fracture_energy_texture": {"noise": {"scale": 0.03, "amplitude": 0.2}},
                   "anisotropy": {"fibre_angle_deg": -45, "scales": [2, 0.5],
                                  "angle_texture": {"image": "IMAGE", "size": [1, 2]}}}
     },
@@ -72,6 +77,7 @@ inline nlohmann::json full_scene_json(const std::filesystem::path& dir) {
     "output": {"every": 2, "formats": ["ply", "obj", "vtu"], "checkpoint_every": 5}
   })");
   j["materials"]["paper"]["toughness_texture"]["image"] = (dir / "fibres.png").string();
+  j["materials"]["paper"]["fracture_energy_texture"]["image"] = (dir / "fibres.png").string();
   j["materials"]["leather"]["anisotropy"]["angle_texture"]["image"] = (dir / "fibres.png").string();
   j["sheet"]["layers"][1]["texture"]["image"] = (dir / "fibres.png").string();
   j["obstacles"][3]["path"] = (dir / "bowl.obj").string();

@@ -188,7 +188,7 @@ TEST(Fracture, ThresholdIsSharp) {
   const MaterialMesh& mesh = probe.mesh();
   const VertexFans fans(mesh, 1);
   const LayerFractureFields fields =
-      layer_fracture_fields(mesh, probe.scene().layer_material(0), TextureField(), TextureField());
+      layer_fracture_fields(mesh, probe.scene().layer_material(0), LayerTextures{});
   const std::vector<Mat2> sep =
       separation_tensors(mesh, probe.layers()[0], layer_stress(probe.model(), probe.state().x, 0),
                          {}, probe.model().materials[0].elastic.thickness);

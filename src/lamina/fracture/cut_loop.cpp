@@ -134,15 +134,24 @@ void mark_moved_faces(const SheetData& sheet, int layer, const std::vector<char>
   }
 }
 
-/// Relaxation (paper Eq. 3) of the crack just cut in `layer` through the vertices `ids`.
-void relax_cut(SheetData& sheet, const Scene& scene, int layer,
-               const std::vector<std::int64_t>& ids, KeptRatios& kept, CutLoopReport& report) {
+/// Relaxation (paper Eq. 3) of the crack just cut in `layer` through the vertices `ids`;
+/// returns the energy it released, J.
+double relax_cut(SheetData& sheet, const Scene& scene, int layer,
+                 const std::vector<std::int64_t>& ids, KeptRatios& kept, CutLoopReport& report) {
   const std::vector<char> free = relaxation_nodes(sheet.mesh, sheet.model, sheet.held.pinned, layer,
                                                   ids, scene.fracture.relaxation_radius);
   RelaxOptions options;
   options.dt = scene.time.dt();
-  report.relax_iterations += relax_stress(sheet.model, free, sheet.state.x, options).pcg_iterations;
+  const RelaxReport relaxed = relax_stress(sheet.model, free, sheet.state.x, options);
+  report.relax_iterations += relaxed.pcg_iterations;
   mark_moved_faces(sheet, layer, free, kept);
+  return relaxed.energy_before - relaxed.energy_after;
+}
+
+/// Every node flagged to be tested again: under "energy" a cut moves the tips, and with them
+/// the zones where only a tip may crack.
+void mark_all_stale(KeptRatios& kept) {
+  for (std::vector<char>& layer : kept.stale) std::fill(layer.begin(), layer.end(), 1);
 }
 
 }  // namespace
@@ -182,20 +191,26 @@ CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene) {
     // a vertex the crack has passed) separates nothing: the node's wedge is not split. It is
     // not counted, and the node is skipped for the rest of the frame as a refused one.
     const int nodes_before = sheet.layers[l].num_nodes();
+    // What the new crack faces cost, from the node's own fracture energy (before the change
+    // renumbers the nodes).
+    const double crack_cost = node_toughness(sheet.mesh, sheet.layers[l], *sheet.fans,
+                                             sheet.fracture_fields[l].fracture_energy, node) *
+                              sheet.model.materials[l].elastic.thickness * best.path.length();
     t_step = Clock::now();
     const std::vector<std::int64_t> ids = change_topology(sheet, scene, ops);
     report.changed = true;
     carry_ratios_over(sheet, kept);
+    if (options.criterion == FractureOptions::Criterion::Energy) mark_all_stale(kept);
     report.topology_ms += ms_since(t_step);
     if (sheet.layers[l].num_nodes() == nodes_before) {
       refuse(layer, vertex_id, RefusedNode::Reason::SeparatesNothing);
       continue;
     }
     report.cuts.push_back({layer, best.path.origin, best.path.direction, best.ratio,
-                           sheet.layers[l].num_nodes() - nodes_before});
+                           sheet.layers[l].num_nodes() - nodes_before, 0.0, crack_cost});
     if (!options.relaxation) continue;
     t_step = Clock::now();
-    relax_cut(sheet, scene, layer, ids, kept, report);
+    report.cuts.back().released_energy = relax_cut(sheet, scene, layer, ids, kept, report);
     report.relax_ms += ms_since(t_step);
   }
   return report;

@@ -22,6 +22,11 @@ struct CutRecord {
   Vec2 direction = Vec2::UnitX();  ///< crack direction in material space
   double ratio = 0.0;              ///< eigenvalue over threshold when it cracked
   int nodes_added = 0;             ///< nodes its layer gained (at least 1: it split a wedge)
+  /// Elastic energy its relaxation released (0 without relaxation), J: the cut itself keeps
+  /// every element's deformation, so this is all the energy the crack released.
+  double released_energy = 0.0;
+  /// G_c·d·(the crack's length): what the new crack faces cost, J.
+  double dissipated_energy = 0.0;
 };
 
 /// A node the loop refused, by layer and the stable id of its material vertex.

@@ -13,15 +13,16 @@ namespace {
 
 /// The fields of face f: its toughness and, for an anisotropic material, its Eq. 4 factor.
 void face_fields(const MaterialMesh& mesh, int f, const Material& material,
-                 const TextureField& toughness_texture, const TextureField& angle_texture,
-                 LayerFractureFields& out) {
+                 const LayerTextures& textures, LayerFractureFields& out) {
   const Vec2 c =
       (mesh.X.row(mesh.F(f, 0)) + mesh.X.row(mesh.F(f, 1)) + mesh.X.row(mesh.F(f, 2))) / 3.0;
-  out.toughness[static_cast<std::size_t>(f)] = material.toughness * toughness_texture(c);
+  out.toughness[static_cast<std::size_t>(f)] = material.toughness * textures.toughness(c);
+  out.fracture_energy[static_cast<std::size_t>(f)] =
+      material.fracture_energy * textures.fracture_energy(c);
   if (out.transform.empty()) return;
   // The angle texture varies the fibre angle by (sample − 1) × 180°.
   const Anisotropy& an = material.anisotropy;
-  const double angle_deg = an.fibre_angle_deg + (angle_texture(c) - 1.0) * 180.0;
+  const double angle_deg = an.fibre_angle_deg + (textures.angle(c) - 1.0) * 180.0;
   out.transform[static_cast<std::size_t>(f)] =
       anisotropy_transform(angle_deg * M_PI / 180.0, an.scales);
 }
@@ -30,6 +31,7 @@ LayerFractureFields sized_fields(const MaterialMesh& mesh, const Material& mater
   LayerFractureFields out;
   const auto nf = static_cast<std::size_t>(mesh.num_faces());
   out.toughness.resize(nf);
+  out.fracture_energy.resize(nf);
   const Vec2& scales = material.anisotropy.scales;
   if (!(scales.x() == 1.0 && scales.y() == 1.0)) out.transform.resize(nf);
   return out;
@@ -38,27 +40,26 @@ LayerFractureFields sized_fields(const MaterialMesh& mesh, const Material& mater
 }  // namespace
 
 LayerFractureFields layer_fracture_fields(const MaterialMesh& mesh, const Material& material,
-                                          const TextureField& toughness_texture,
-                                          const TextureField& angle_texture) {
+                                          const LayerTextures& textures) {
   LayerFractureFields out = sized_fields(mesh, material);
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    face_fields(mesh, f, material, toughness_texture, angle_texture, out);
+  for (int f = 0; f < mesh.num_faces(); ++f) face_fields(mesh, f, material, textures, out);
   return out;
 }
 
 LayerFractureFields update_fracture_fields(const LayerFractureFields& before,
                                            const MaterialMesh& mesh, const MeshChange& change,
                                            const Material& material,
-                                           const TextureField& toughness_texture,
-                                           const TextureField& angle_texture) {
+                                           const LayerTextures& textures) {
   LayerFractureFields out = sized_fields(mesh, material);
   for (int f = 0; f < mesh.num_faces(); ++f) {
     const int g = change.old_face[static_cast<std::size_t>(f)];
     if (g < 0) {
-      face_fields(mesh, f, material, toughness_texture, angle_texture, out);
+      face_fields(mesh, f, material, textures, out);
       continue;
     }
     out.toughness[static_cast<std::size_t>(f)] = before.toughness[static_cast<std::size_t>(g)];
+    out.fracture_energy[static_cast<std::size_t>(f)] =
+        before.fracture_energy[static_cast<std::size_t>(g)];
     if (!out.transform.empty())
       out.transform[static_cast<std::size_t>(f)] = before.transform[static_cast<std::size_t>(g)];
   }
@@ -110,8 +111,9 @@ NodeFracture evaluate_node(const MaterialMesh& mesh, const LayerTopology& topo,
   double in_wedge = 0.0;
   for (const CrackRay& r : nf.path.ray) in_wedge += r.in_wedge ? r.reach : 0.0;
   const double share = in_wedge > 0.0 ? nf.path.length() / in_wedge : 0.0;
+  // "energy" tests a node that is no crack tip as "traction" does (node_tests.hpp).
   nf.threshold =
-      criterion == FractureOptions::Criterion::Traction
+      criterion != FractureOptions::Criterion::Force
           ? toughness * share * crack_length_scale(mesh, topo, fans, node, nf.path.direction)
           : toughness;
   nf.ratio = nf.threshold > 0.0 ? p.value / nf.threshold : 0.0;

@@ -17,25 +17,24 @@
 
 namespace lamina {
 
-/// Per face of one layer: the Eq. 4 factor and the toughness, both sampled at the centroid.
+/// Per face of one layer: the Eq. 4 factor, the toughness and the fracture energy, all sampled
+/// at the centroid.
 struct LayerFractureFields {
-  std::vector<Mat2> transform;    ///< |F|; empty when the material is isotropic
-  std::vector<double> toughness;  ///< |F|, the material's toughness × its texture
+  std::vector<Mat2> transform;          ///< |F|; empty when the material is isotropic
+  std::vector<double> toughness;        ///< |F|, the material's toughness × its texture
+  std::vector<double> fracture_energy;  ///< |F|, G_c × its texture, J/m²
 };
 
-/// The fields of `material` over the mesh; `toughness_texture` and `angle_texture` are the
-/// material's textures loaded as fields.
+/// The fields of `material` over the mesh; `textures` are the material's textures loaded as
+/// fields.
 LayerFractureFields layer_fracture_fields(const MaterialMesh& mesh, const Material& material,
-                                          const TextureField& toughness_texture,
-                                          const TextureField& angle_texture);
+                                          const LayerTextures& textures);
 
 /// The fields after a topology change: copied for the faces that stayed, sampled for the new
 /// ones; equal to layer_fracture_fields on `mesh`.
 LayerFractureFields update_fracture_fields(const LayerFractureFields& before,
                                            const MaterialMesh& mesh, const MeshChange& change,
-                                           const Material& material,
-                                           const TextureField& toughness_texture,
-                                           const TextureField& angle_texture);
+                                           const Material& material, const LayerTextures& textures);
 
 /// The fracture test of one node.
 struct NodeFracture {

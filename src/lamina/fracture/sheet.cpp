@@ -21,10 +21,9 @@ void rebuild_sheet(SheetData& sheet, const Scene& scene) {
   sheet.layers.clear();
   sheet.fracture_fields.clear();
   for (int l = 0; l < num_layers; ++l) {
-    const LayerTextures& t = sheet.textures[static_cast<std::size_t>(l)];
     sheet.layers.push_back(build_layer_topology(sheet.mesh, l));
-    sheet.fracture_fields.push_back(
-        layer_fracture_fields(sheet.mesh, scene.layer_material(l), t.toughness, t.angle));
+    sheet.fracture_fields.push_back(layer_fracture_fields(
+        sheet.mesh, scene.layer_material(l), sheet.textures[static_cast<std::size_t>(l)]));
   }
   sheet.model = build_sheet_model(scene, sheet.mesh, sheet.layers);
   gather_element_corners(sheet);
@@ -43,11 +42,10 @@ std::vector<int> update_sheet_locally(SheetData& sheet, const Scene& scene,
   std::vector<std::vector<int>> kept(static_cast<std::size_t>(num_layers));
   for (int l = 0; l < num_layers; ++l) {
     const auto layer = static_cast<std::size_t>(l);
-    const LayerTextures& t = sheet.textures[layer];
     sheet.layers.push_back(
         update_layer_topology(old_layers[layer], sheet.mesh, change, *sheet.fans, l, kept[layer]));
     sheet.fracture_fields.push_back(update_fracture_fields(
-        old_fields[layer], sheet.mesh, change, scene.layer_material(l), t.toughness, t.angle));
+        old_fields[layer], sheet.mesh, change, scene.layer_material(l), sheet.textures[layer]));
   }
   std::vector<int> spring_source;
   update_sheet_model(old_model, scene, sheet.mesh, sheet.layers, change, kept, *sheet.fans,

@@ -25,12 +25,6 @@
 
 namespace lamina {
 
-/// Each layer's fracture textures (toughness and fibre angle), one of each per layer.
-struct LayerTextures {
-  TextureField toughness;
-  TextureField angle;
-};
-
 struct SheetData {
   /// Meshes the scene's sheet by replaying `ops` on its domain (the first mesh's Refine op,
   /// or a checkpoint's whole log), builds every layer and places it at rest, and resolves

@@ -104,6 +104,17 @@ void assemble(const SheetModel& model, const Points3& x, double inertia, RelaxSy
   }
 }
 
+/// Membrane energy of the system's elements at x, J.
+double system_energy(const SheetModel& model, const Points3& x, const RelaxSystem& sys) {
+  double energy = 0.0;
+  for (std::size_t e : sys.elements) {
+    const MembraneElement& el = model.elements[e];
+    energy += membrane_energy(x.row(el.nodes[0]), x.row(el.nodes[1]), x.row(el.nodes[2]), el.rest,
+                              model.materials[static_cast<std::size_t>(el.layer)].elastic);
+  }
+  return energy;
+}
+
 }  // namespace
 
 RelaxReport relax_stress(const SheetModel& model, const std::vector<char>& free, Points3& x,
@@ -115,6 +126,7 @@ RelaxReport relax_stress(const SheetModel& model, const std::vector<char>& free,
   const Eigen::Index dim = 3 * static_cast<Eigen::Index>(sys.nodes.size());
   const double inertia = 1.0 / (options.dt * options.dt);
   build_pattern(model, sys);
+  report.energy_before = report.energy_after = system_energy(model, x, sys);
 
   for (int step = 0; step < options.max_steps; ++step) {
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(dim);
@@ -127,13 +139,17 @@ RelaxReport relax_stress(const SheetModel& model, const std::vector<char>& free,
     double moved = 0.0;
     for (std::size_t i = 0; i < sys.nodes.size(); ++i) {
       const Vec3 d = dx.segment<3>(3 * static_cast<Eigen::Index>(i));
-      if (!d.allFinite()) return report;
+      if (!d.allFinite()) {
+        report.energy_after = system_energy(model, x, sys);
+        return report;
+      }
       x.row(sys.nodes[i]) += d.transpose();
       moved = std::max(moved, d.norm());
     }
     report.max_move = std::max(report.max_move, moved);
     if (!(moved > options.step_tolerance)) break;
   }
+  report.energy_after = system_energy(model, x, sys);
   return report;
 }
 

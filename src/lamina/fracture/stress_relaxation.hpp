@@ -26,6 +26,9 @@ struct RelaxReport {
   int steps = 0;
   int pcg_iterations = 0;
   double max_move = 0.0;  ///< largest displacement of a free node over all steps, m
+  /// Membrane energy of the elements with a free node before and after, J: what the
+  /// relaxation released is their difference (the other elements did not move).
+  double energy_before = 0.0, energy_after = 0.0;
 };
 
 /// Moves the nodes flagged in `free` (|N|) to membrane equilibrium with the others fixed.

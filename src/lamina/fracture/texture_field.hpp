@@ -37,4 +37,11 @@ class TextureField {
   std::vector<float> grey_;  ///< |height·width| in [0, 1], row 0 at v = size.y (image top)
 };
 
+/// A layer's fracture textures, sampled as fields: toughness, fibre angle, fracture energy.
+struct LayerTextures {
+  TextureField toughness;
+  TextureField angle;
+  TextureField fracture_energy;
+};
+
 }  // namespace lamina

@@ -44,6 +44,12 @@ struct Material {
   /// "traction" (the default; docs/fracture.md), a force in N under "force".
   double toughness = 15.0;
   Texture toughness_texture;
+  /// G_c, J/m²: the energy a crack takes per unit area of new crack face (thickness × length).
+  /// Under fracture.criterion "energy" a crack tip grows only when the energy it would
+  /// release pays it (docs/fracture.md); the default gives the characteristic length
+  /// E·G_c/σ² of about 3 cm that real paper has, with σ = toughness / thickness.
+  double fracture_energy = 60.0;
+  Texture fracture_energy_texture;
   Anisotropy anisotropy;
 };
 
@@ -112,7 +118,7 @@ struct MeshOptions {
 
 struct FractureOptions {
   /// What the separation tensor's eigenvalue is compared with (docs/fracture.md).
-  enum class Criterion { Traction, Force };
+  enum class Criterion { Traction, Force, Energy };
   bool enabled = true;
   Criterion criterion = Criterion::Traction;
   bool relaxation = true;

@@ -220,6 +220,13 @@ SpecPtr<Material> material_spec() {
       field("toughness_texture", &Material::toughness_texture, texture(), "",
             "scales the toughness per point")
           .default_note("none"),
+      field("fracture_energy", &Material::fracture_energy, number(above(0)), "J/m²",
+            "G_c, the energy per unit area of new crack face; under fracture.criterion "
+            "\"energy\" a crack tip grows when the energy it releases pays it "
+            "(docs/fracture.md)"),
+      field("fracture_energy_texture", &Material::fracture_energy_texture, texture(), "",
+            "scales the fracture energy per point")
+          .default_note("none"),
       field("anisotropy", &Material::anisotropy, object<Anisotropy>(anisotropy_spec()), "",
             "fibre direction and stress scales (Eq. 4)"),
   };
@@ -355,9 +362,11 @@ SpecPtr<FractureOptions> fracture_spec() {
   spec->fields = {
       field("enabled", &FractureOptions::enabled, boolean(), "", "whether the sheet may tear"),
       field("criterion", &FractureOptions::criterion,
-            choice<C>({{"traction", C::Traction}, {"force", C::Force}}), "",
+            choice<C>({{"traction", C::Traction}, {"force", C::Force}, {"energy", C::Energy}}), "",
             "\"traction\": eigenvalue per unit crack length against toughness in N/m, the same "
-            "on any mesh; \"force\": eigenvalue against toughness in N (the paper)"),
+            "on any mesh; \"force\": eigenvalue against toughness in N (the paper); "
+            "\"energy\": crack tips grow when the energy they release reaches fracture_energy "
+            "(virtual crack closure), other nodes crack at the toughness as under \"traction\""),
       field("relaxation", &FractureOptions::relaxation, boolean(), "",
             "relax stress after every cut (paper Eq. 3); false shatters"),
       field("relaxation_radius", &FractureOptions::relaxation_radius, number(at_least(0)), "m",

@@ -35,6 +35,7 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
   j["refined"] = s.refined;
   j["coarsened"] = s.coarsened;
   j["relax_iterations"] = s.relax_iterations;
+  j["fracture_energy"] = {{"released", s.fracture_released}, {"dissipated", s.fracture_dissipated}};
   j["fragments"] = s.fragments;
   j["springs_alive"] = s.springs_alive;
   j["springs_alive_by_pair"] = s.springs_alive_by_pair;

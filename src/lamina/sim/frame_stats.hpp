@@ -31,12 +31,15 @@ struct FrameStats {
   double assembly_ms = 0.0, setup_ms = 0.0, pcg_ms = 0.0, limit_ms = 0.0, contact_ms = 0.0;
   int triangles = 0;
   int vertices = 0;
-  std::vector<int> nodes;          ///< per layer
-  std::vector<int> cuts;           ///< cut edges per layer (cracks and notches)
-  int new_cuts = 0;                ///< cracks inserted this frame (all layers)
-  int refined = 0;                 ///< vertices RE_MESH added this frame
-  int coarsened = 0;               ///< vertices RE_MESH removed this frame
-  int relax_iterations = 0;        ///< PCG iterations of the stress relaxations this frame
+  std::vector<int> nodes;    ///< per layer
+  std::vector<int> cuts;     ///< cut edges per layer (cracks and notches)
+  int new_cuts = 0;          ///< cracks inserted this frame (all layers)
+  int refined = 0;           ///< vertices RE_MESH added this frame
+  int coarsened = 0;         ///< vertices RE_MESH removed this frame
+  int relax_iterations = 0;  ///< PCG iterations of the stress relaxations this frame
+  /// This frame's cracks: the elastic energy their relaxations released and what their new
+  /// faces cost at the fracture energy (G_c·d·length), J (CutRecord).
+  double fracture_released = 0.0, fracture_dissipated = 0.0;
   std::vector<CutRecord> cut_log;  ///< this frame's cracks (not in stats.jsonl: log.txt)
   std::vector<int> fragments;      ///< connected pieces per layer
   int springs_alive = 0;

@@ -202,9 +202,9 @@ class Driver {
         for (const CutRecord& c : st.cut_log)
           log_->info(
               "frame {}: crack in layer {} at ({:.6f}, {:.6f}) along ({:.4f}, {:.4f}), "
-              "ratio {:.4f}",
+              "ratio {:.4f}, released {:.3e} J, dissipated {:.3e} J",
               st.frame, c.layer, c.point.x(), c.point.y(), c.direction.x(), c.direction.y(),
-              c.ratio);
+              c.ratio, c.released_energy, c.dissipated_energy);
         // A changed material mesh is written with the next frame that is written.
         material_changed_ = material_changed_ || st.new_cuts > 0;
         // Frames are written every `output.every` frames, and always the last one.

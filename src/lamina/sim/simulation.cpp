@@ -70,8 +70,10 @@ std::vector<LayerTextures> load_textures(const Scene& scene) {
     const Material& m = scene.layer_material(l);
     std::uint64_t salt = scene.seed ^ (0x7f4a7c15ULL * static_cast<std::uint64_t>(2 * l + 1));
     const std::uint64_t s0 = Rng::splitmix64(salt), s1 = Rng::splitmix64(salt);
-    textures.push_back(
-        {load_texture(m.toughness_texture, s0), load_texture(m.anisotropy.angle_texture, s1)});
+    const std::uint64_t s2 = Rng::splitmix64(salt);
+    textures.push_back({load_texture(m.toughness_texture, s0),
+                        load_texture(m.anisotropy.angle_texture, s1),
+                        load_texture(m.fracture_energy_texture, s2)});
   }
   return textures;
 }
@@ -370,6 +372,10 @@ void Simulation::fracture_step(FrameStats& stats) {
   CutLoopReport report = run_cut_loop(sheet_, scene_);
   stats.cut_loop_ms = ms_since(t_loop);
   stats.new_cuts = static_cast<int>(report.cuts.size());
+  for (const CutRecord& cut : report.cuts) {
+    stats.fracture_released += cut.released_energy;
+    stats.fracture_dissipated += cut.dissipated_energy;
+  }
   stats.cut_log = std::move(report.cuts);
   stats.relax_iterations += report.relax_iterations;
   stats.tests_ms += report.tests_ms;
