@@ -202,13 +202,15 @@ bool alive_between(const std::vector<Spring>& springs, int a, int b) {
 bool spring_alive(const SheetView& before, const SheetModel& model, const TransferredState& out,
                   std::size_t s, const OldCorner& oc) {
   const Spring& sp = model.springs[s];
-  const std::size_t upper = static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(sp.a)]);
+  const std::size_t upper =
+      static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(sp.a)]);
   const int ou = before.model.node_offset[upper], od = before.model.node_offset[upper + 1];
   const std::vector<Spring>& old = before.model.springs;
   if (oc.corner >= 0) {
     const int sb = out.source_node[static_cast<std::size_t>(sp.b)];
-    return alive_between(old, out.source_node[static_cast<std::size_t>(sp.a)],
-                         sb >= 0 ? sb : od + before.layers[upper + 1].corner_node(oc.face, oc.corner));
+    return alive_between(
+        old, out.source_node[static_cast<std::size_t>(sp.a)],
+        sb >= 0 ? sb : od + before.layers[upper + 1].corner_node(oc.face, oc.corner));
   }
   bool alive = true;
   for (int j = 0; j < 3; ++j)
