@@ -4,8 +4,9 @@
 /// material triangulation and its change log, the material mesh extracted from it, each
 /// layer's topology, the vertex fans, the sheet model and its state, the handles' hold on the
 /// nodes and each layer's fracture fields. The cut loop (cut_loop.hpp), RE_MESH
-/// (remesh/remesh_step.hpp) and the simulation read it and change it only through
-/// apply_topology_op, change_topology and carry_state_over.
+/// (remesh/remesh_step.hpp) and a checkpoint's replay change its topology only through
+/// apply_topology_op (or try_coarsen, whose op the caller logs) followed by carry_state_over,
+/// which change_topology combines; the dynamics change only its state.
 #include <array>
 #include <cstdint>
 #include <memory>
