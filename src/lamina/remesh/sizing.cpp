@@ -3,22 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "lamina/fracture/energy_release.hpp"
 #include "lamina/mesh/mesh_edges.hpp"
 
 namespace lamina {
 
 std::vector<char> crack_tips(const MaterialMesh& mesh, int layer) {
-  const auto V = static_cast<std::size_t>(mesh.num_vertices());
-  std::vector<int> cuts(V, 0);
-  std::vector<char> boundary(V, 0);
-  for (const ConstrainedEdge& e : mesh.edges) {
-    for (int v : {e.va, e.vb}) {
-      if (e.kind == EdgeKind::Boundary) boundary[static_cast<std::size_t>(v)] = 1;
-      if (is_cut_in_layer(e, layer)) ++cuts[static_cast<std::size_t>(v)];
-    }
-  }
-  std::vector<char> tip(V, 0);
-  for (std::size_t v = 0; v < V; ++v) tip[v] = cuts[v] == 1 && !boundary[v] ? 1 : 0;
+  std::vector<char> tip(static_cast<std::size_t>(mesh.num_vertices()), 0);
+  for (const CrackTip& t : layer_crack_tips(mesh, layer))
+    tip[static_cast<std::size_t>(t.vertex)] = 1;
   return tip;
 }
 
