@@ -81,6 +81,17 @@ void energy_test(const SheetData& sheet, int layer, int node, const CrackTip& ti
   test.threshold = test.ratio > 0.0 ? test.eigenvalue / test.ratio : 0.0;
 }
 
+/// Under "energy": a tip's test becomes its energy test, and a node in another tip's zone
+/// does not crack (ratio 0); any other test is left as it is.
+void apply_tip_zones(const SheetData& sheet, int layer, const TipZones& zones, int node,
+                     NodeFracture& test) {
+  const int tip = zones.tip_at[static_cast<std::size_t>(node)];
+  if (tip >= 0)
+    energy_test(sheet, layer, node, zones.tips[static_cast<std::size_t>(tip)], test);
+  else if (in_tip_zone(sheet, layer, zones, node))
+    test.ratio = 0.0;
+}
+
 /// The full test of node `node` under `criterion`, with the layer's tip zones under "energy".
 NodeFracture full_test(const SheetData& sheet, int layer, int node, const Mat2& separation,
                        Criterion criterion, const TipZones* zones) {
@@ -88,13 +99,7 @@ NodeFracture full_test(const SheetData& sheet, int layer, int node, const Mat2& 
   NodeFracture test =
       evaluate_node(sheet.mesh, sheet.layers[l], *sheet.fans, layer, separation,
                     sheet.fracture_fields[l].toughness, base_criterion(criterion), node);
-  if (zones == nullptr) return test;
-  const int tip = zones->tip_at[static_cast<std::size_t>(node)];
-  if (tip >= 0) {
-    energy_test(sheet, layer, node, zones->tips[static_cast<std::size_t>(tip)], test);
-  } else if (in_tip_zone(sheet, layer, *zones, node)) {
-    test.ratio = 0.0;
-  }
+  if (zones != nullptr) apply_tip_zones(sheet, layer, *zones, node, test);
   return test;
 }
 
@@ -121,15 +126,8 @@ std::vector<NodeFracture> fracture_tests(const SheetData& sheet, int layer, Crit
                      sheet.fracture_fields[l].toughness, base_criterion(criterion));
   if (criterion != Criterion::Energy) return tests;
   const TipZones zones = tip_zones(sheet, layer);
-  for (int n = 0; n < sheet.layers[l].num_nodes(); ++n) {
-    NodeFracture& test = tests[static_cast<std::size_t>(n)];
-    const int tip = zones.tip_at[static_cast<std::size_t>(n)];
-    if (tip >= 0) {
-      energy_test(sheet, layer, n, zones.tips[static_cast<std::size_t>(tip)], test);
-    } else if (in_tip_zone(sheet, layer, zones, n)) {
-      test.ratio = 0.0;
-    }
-  }
+  for (int n = 0; n < sheet.layers[l].num_nodes(); ++n)
+    apply_tip_zones(sheet, layer, zones, n, tests[static_cast<std::size_t>(n)]);
   return tests;
 }
 
