@@ -287,5 +287,78 @@ TEST(CutLoop, NoCutAddsEnergyInAViolentTear) {
   EXPECT_GT(released, 0.0);
 }
 
+TEST(CutLoop, UnderEitherCriterionTheSheetsEnergyNeverRisesFromCutToCut) {
+  // The same violent tear, sixty cuts in one run of the loop: the report's energy, the
+  // sheet's kinetic plus elastic energy before the run and after each cut and its
+  // relaxation, never rises, and it agrees with the energy measured here.
+  for (const char* criterion : {"traction", "energy"}) {
+    SCOPED_TRACE(criterion);
+    const Scene scene = plate(std::string(R"({"criterion": ")") + criterion +
+                                  R"(", "max_cuts_per_frame": 60, "relaxation_radius": 0.02})",
+                              kWeakPaper);
+    SheetData sheet = make_sheet(scene);
+    stretch(sheet, 0.03);
+    for (int n = 0; n < sheet.model.num_nodes(); ++n)
+      sheet.state.v.row(n) = Vec3(0.0, 0.5 * sheet.state.x(n, 1), 0.02);
+    const double before = sheet_energy(sheet);
+    const CutLoopReport report = run_cut_loop(sheet, scene);
+    ASSERT_GE(report.cuts.size(), 20u);
+    ASSERT_EQ(report.energy.size(), report.cuts.size() + 1);
+    EXPECT_NEAR(report.energy.front(), before, 1e-9 * before);
+    EXPECT_NEAR(report.energy.back(), sheet_energy(sheet), 1e-9 * before);
+    for (std::size_t k = 1; k < report.energy.size(); ++k)
+      EXPECT_LE(report.energy[k], report.energy[k - 1] * (1.0 + 1e-12))
+          << "cut " << k << " added " << report.energy[k] - report.energy[k - 1] << " J";
+    EXPECT_LT(report.energy.back(), 0.9 * before);
+  }
+}
+
+/// The largest material distance from `from` of the cuts' points.
+double farthest_cut(const CutLoopReport& report, const Vec2& from) {
+  double d = 0.0;
+  for (const CutRecord& cut : report.cuts) d = std::max(d, (cut.point - from).norm());
+  return d;
+}
+
+TEST(CutLoop, ACrackRunsNoFurtherInOneRunThanItsSpeedAllows) {
+  // Only the notch tip is over its threshold, and without relaxation each new tip is too:
+  // unchecked the crack runs from the notch across the plate in one run. At 2.5 m/s over a
+  // run standing for 10 ms it may grow 2.5 cm; the nodes beyond wait for the next run.
+  const std::string fracture = R"({"relaxation": false, "max_crack_speed": 2.5})";
+  const Scene scene = plate(fracture, kWeakPaper);
+  const Vec2 notch_tip(0.06, 0.1);
+  SheetData free_run = make_sheet(scene);
+  stretch(free_run, 0.008);
+  const CutLoopReport unchecked = run_cut_loop(free_run, scene, CutBudget{200, 0.0});
+  ASSERT_GT(farthest_cut(unchecked, notch_tip), 0.05);
+
+  SheetData sheet = make_sheet(scene);
+  stretch(sheet, 0.008);
+  const CutLoopReport report = run_cut_loop(sheet, scene, CutBudget{200, 0.01});
+  ASSERT_GE(report.cuts.size(), 1u);
+  // The cut points are crack origins; the crack's far end is at most 2.5 cm from the notch.
+  EXPECT_LT(farthest_cut(report, notch_tip), 0.025);
+  EXPECT_LT(report.cuts.size(), unchecked.cuts.size());
+  const bool waited = std::any_of(report.refused.begin(), report.refused.end(), [](const auto& r) {
+    return r.reason == RefusedNode::Reason::OutrunsWaves;
+  });
+  EXPECT_TRUE(waited);
+  // The next run carries on from where the crack stopped.
+  const CutLoopReport next = run_cut_loop(sheet, scene, CutBudget{200, 0.01});
+  EXPECT_GE(next.cuts.size(), 1u);
+}
+
+TEST(CutLoop, TheDefaultCrackSpeedIsTheRayleighWaveSpeed) {
+  // Table 1 paper: E 1.75 MPa, ν 0.18, ρ 800 kg/m³: c_s = √(E / 2(1+ν)ρ) = 30.45 m/s and
+  // c_R = c_s·(0.862 + 1.14·0.18)/1.18 = 27.5 m/s, 9.2 cm in a 1/300 s substep.
+  const Scene scene = plate("{}");
+  EXPECT_NEAR(max_crack_speed(scene, 0), 27.53, 0.01);
+  const CutBudget budget = cut_budget(scene, 30);
+  EXPECT_EQ(budget.max_cuts, 170);
+  EXPECT_DOUBLE_EQ(budget.interval, 1.0 / scene.time.fps);  // fracture.cut_every "frame"
+  const Scene every_substep = plate(R"({"cut_every": "substep"})");
+  EXPECT_DOUBLE_EQ(cut_budget(every_substep, 0).interval, every_substep.time.dt());
+}
+
 }  // namespace
 }  // namespace lamina

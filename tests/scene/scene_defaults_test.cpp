@@ -26,9 +26,11 @@ TEST(SceneDefaults, MinimalSceneGetsTableOneMaterial) {
   EXPECT_FALSE(m.bending_stiffness.has_value());
   EXPECT_DOUBLE_EQ(m.toughness, 15.0);  // N/m: Table 1 paper cracks at about 3.4 % strain
   EXPECT_EQ(m.toughness_texture.kind, Texture::Kind::None);
-  // J/m²: with E 1.75 MPa and the strength 15 N/m / 0.25 mm = 60 kPa, ℓ_ch = E·G_c/σ² = 2.9 cm,
-  // about what real paper has (5 GPa, 40 MPa, 10 kJ/m²: 3 cm).
-  EXPECT_DOUBLE_EQ(m.fracture_energy, 60.0);
+  // "auto": G_c = σ_c²·ℓ/E with paper's ℓ_ch = 4 cm (5 GPa, 35 MPa, 10 kJ/m²); with E 1.75 MPa
+  // and the strength 15 N/m / 0.25 mm = 60 kPa, 82.3 J/m².
+  EXPECT_FALSE(m.fracture_energy.has_value());
+  EXPECT_NEAR(fracture_energy_of(m, m.toughness), 82.2857, 1e-4);
+  EXPECT_NEAR(fracture_energy_of(m, 2.0 * m.toughness), 4.0 * 82.2857, 1e-3);
   EXPECT_EQ(m.fracture_energy_texture.kind, Texture::Kind::None);
   EXPECT_EQ(m.anisotropy.angle_texture.kind, Texture::Kind::None);
   EXPECT_EQ(m.anisotropy.scales, Vec2(1, 1));
@@ -64,6 +66,8 @@ TEST(SceneDefaults, MinimalSceneGetsSectionDefaults) {
   EXPECT_TRUE(s.fracture.enabled);
   EXPECT_TRUE(s.fracture.relaxation);
   EXPECT_EQ(s.fracture.criterion, FractureOptions::Criterion::Traction);
+  EXPECT_EQ(s.fracture.cut_every, FractureOptions::CutEvery::Frame);
+  EXPECT_EQ(s.fracture.max_crack_speed, 0.0);
   EXPECT_DOUBLE_EQ(s.fracture.relaxation_radius, 0.0);
   EXPECT_DOUBLE_EQ(s.fracture.min_vertex_distance, 0.001);
   EXPECT_DOUBLE_EQ(s.fracture.snap_fraction, 0.0);

@@ -26,7 +26,9 @@ TEST(SceneRoundTrip, EveryFieldWithANonDefaultValueSurvives) {
   EXPECT_EQ(s.seed, 18446744073709551615ull);
   EXPECT_EQ(s.materials.at("paper").toughness_texture.kind, Texture::Kind::Image);
   EXPECT_EQ(s.materials.at("paper").toughness_texture.image, (dir / "fibres.png").string());
-  EXPECT_DOUBLE_EQ(s.materials.at("paper").fracture_energy, 25.0);
+  EXPECT_EQ(s.materials.at("paper").fracture_energy, 25.0);
+  EXPECT_EQ(s.fracture.cut_every, FractureOptions::CutEvery::Frame);
+  EXPECT_DOUBLE_EQ(s.fracture.max_crack_speed, 12.5);
   EXPECT_EQ(s.materials.at("leather").fracture_energy_texture.kind, Texture::Kind::Noise);
   EXPECT_EQ(s.materials.at("paper").anisotropy.angle_texture.kind, Texture::Kind::Noise);
   EXPECT_DOUBLE_EQ(s.materials.at("paper").anisotropy.angle_texture.noise_amplitude, 0.3);

@@ -55,6 +55,7 @@ inline nlohmann::json full_scene_json(const std::filesystem::path& dir) {
              "refine": [{"circle": {"center": [0.5, 0.5], "radius": 0.1}}, {"box": [[0, 0], [0.2, 0.1]]}]},
     "fracture": {"enabled": false, "relaxation": false, "min_vertex_distance": 0.002, "snap_fraction": 0.1,
                  "min_crack_angle_deg": 20, "max_cuts_per_frame": 50, "criterion": "force",
+                 "cut_every": "frame", "max_crack_speed": 12.5,
                  "relaxation_radius": 0.01},
     "solver": {"bending": "explicit", "coarse_space": "rotations", "pcg_tolerance": 1e-8, "pcg_max_iterations": 500,
                "strain_limit": [0.95, 1.05], "bend_limit_deg": 120, "strain_limit_iterations": 2, "stress_stiffness": true},

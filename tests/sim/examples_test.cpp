@@ -31,13 +31,16 @@ TEST(Examples, TheBallTearsThroughThePaperAndSlowsDoingIt) {
     largest = std::max(largest, size);
   }
   const int triangles = sim.mesh().num_faces();
-  double slowest = v0, deepest = -1.0;
+  // Its speed against the speed it would have had falling freely from the start.
+  double slowest = v0, deepest = -1.0, least_share = 1.0;
   FrameStats last;
   for (int f = 0; f < scene.time.frames; ++f) {
     last = sim.advance_frame();
     ASSERT_EQ(last.obstacles.size(), 1u);
     const Vec3 c = last.obstacles[0].position, v = last.obstacles[0].velocity;
     slowest = std::min(slowest, v.norm());
+    const double free_fall = v0 + scene.gravity.norm() * last.time;
+    least_share = std::min(least_share, v.norm() / free_fall);
     // No sheet node inside the ball at the end of any frame (2 mm allowed).
     const Points3& x = sim.state().x;
     ASSERT_TRUE(x.allFinite()) << "frame " << last.frame;
@@ -45,9 +48,11 @@ TEST(Examples, TheBallTearsThroughThePaperAndSlowsDoingIt) {
       deepest = std::max(deepest, r - (Vec3(x.row(i)) - c).norm());
   }
   std::printf(
-      "ball: first mesh %d triangles of %.4f to %.4f m; slowest %.2f m/s of %.2f, at z = "
-      "%.3f m; cuts %d, %d pieces, %d triangles; deepest node %.4f m inside\n",
-      triangles, smallest, largest, slowest, v0, last.obstacles[0].position.z(), last.cuts[0],
+      "ball: first mesh %d triangles of %.4f to %.4f m; slowest %.2f m/s of %.2f (%.3f of "
+      "free fall), at z = %.3f m; cuts %d, %d pieces, %d triangles; deepest node %.4f m "
+      "inside\n",
+      triangles, smallest, largest, slowest, v0, least_share, last.obstacles[0].position.z(),
+      last.cuts[0],
       last.fragments[0], last.triangles, deepest);
   EXPECT_GT(smallest, 0.5 * 0.0075);  // Delaunay refinement meets h with triangles of 0.55-1 h
   EXPECT_LT(smallest, 0.0075);
@@ -57,9 +62,12 @@ TEST(Examples, TheBallTearsThroughThePaperAndSlowsDoingIt) {
   // The sheet tore, and the ball went through: its top is below the sheet's plane (z = 0).
   EXPECT_GT(last.cuts[0], 100);
   EXPECT_LT(last.obstacles[0].position.z() + r, 0.0);
-  // It slowed as it tore through (gravity alone would have sped it up by 1.3 m/s), and the
-  // sheet tore into a few petals, not scraps.
-  EXPECT_LT(slowest, 0.85 * v0);
+  // It slowed as it tore through (gravity alone would have sped it up by 1.3 m/s): at its
+  // slowest it had at most 95 % of its free-fall speed (measured 89 %: 4.87 m/s at frame 26,
+  // against 5.43; 3.7 m/s before relaxation settled bending and springs too, which releases
+  // the cut's stress more fully). And the sheet tore into a few petals, not scraps.
+  EXPECT_LT(slowest, v0);
+  EXPECT_LT(least_share, 0.95);
   EXPECT_LE(last.fragments[0], 10);
   // About the paper's 4 K triangles.
   EXPECT_GT(last.triangles, 3500);

@@ -1,7 +1,7 @@
 // Griffith's answer under fracture.criterion "energy": a plate with a central crack, pulled
 // slowly across it, starts to grow the crack at σ_c = √(E·G_c / (π·a·sec(π·a/W))), whatever
 // the size of the elements at its tips (docs/fracture.md has the whole table and
-// scripts/griffith-table makes it).
+// scripts/griffith-table makes it); and a strip with no crack cracks at its strength.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -82,6 +82,44 @@ TEST(Griffith, CentreCrackGrowsAtGriffithsStressOnCoarseAndFineTips) {
     const double off_tip = std::min((crack.point - Vec2(kWidth / 2 - a, kHeight / 2)).norm(),
                                     (crack.point - Vec2(kWidth / 2 + a, kHeight / 2)).norm());
     EXPECT_LT(off_tip, 1e-9) << "a = " << a << ", h = " << h;
+  }
+}
+
+/// A strip 0.1 × 0.4 m of Table 1 paper (strength 15 N/m / 0.25 mm = 60 kPa) with no notch,
+/// on a uniform mesh of `h`, gripped over its end centimetres and pulled apart over 2 s to
+/// 1.4 times the strain at its strength, under "energy".
+std::string uniform_strip(double h) {
+  const double pull = 1.4 * 60e3 / kYoung * 0.38;
+  return R"({"version": 1, "gravity": [0, 0, 0], "time": {"frames": 60},
+    "materials": {"paper": {}}, "sheet": {"size": [0.1, 0.4]},
+    "mesh": {"max_edge": )" +
+         std::to_string(h) + R"(, "min_edge": )" + std::to_string(h) +
+         R"(, "adaptive": false},
+    "fracture": {"criterion": "energy"},
+    "handles": [{"region": {"box": [[0, 0], [0.1, 0.01]]}},
+                {"region": {"box": [[0, 0.39], [0.1, 0.4]]},
+                 "keyframes": [{"t": 0, "translate": [0, 0, 0]},
+                               {"t": 2, "translate": [0, )" +
+         std::to_string(pull) + R"(, 0]}]}]})";
+}
+
+TEST(UniformStrip, CracksAtItsStrengthOnCoarseAndFineMeshes) {
+  // Where a grip meets a free edge the stress concentrates, more on finer meshes: a node's
+  // own test there cracked at 0.94, 0.90 and 0.76 of the strength on 2 cm, 1 cm and 5 mm
+  // meshes. The averaged strength (docs/fracture.md) takes it over ½·ℓ_ch = 2 cm of material:
+  // measured 0.962, 0.972 and 0.982.
+  const tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  for (double h : {0.02, 0.005}) {
+    Simulation sim(test::scene_from(uniform_strip(h)));
+    double before = 0.0, stress = 0.0;
+    while (sim.frame() < sim.scene().time.frames && stress == 0.0) {
+      const FrameStats st = sim.advance_frame();
+      const double force = st.handle_forces.at(1).y();
+      if (st.new_cuts > 0) stress = 0.5 * (before + force) / (0.1 * kThickness);
+      before = force;
+    }
+    ASSERT_GT(stress, 0.0) << "h = " << h << ": the strip did not crack";
+    EXPECT_NEAR(stress / 60e3, 1.0, 0.05) << "h = " << h << ": " << stress << " Pa";
   }
 }
 

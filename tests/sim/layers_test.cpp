@@ -199,10 +199,11 @@ TEST(Layers, SnappingToNearbyVerticesKeepsTwoLayersCracksFromLeavingSlivers) {
         "snap 0.25: %.2e m, %d faces, cuts %d/%d\n",
         lift, plain.shortest, plain.slivers, plain.cuts[0], plain.cuts[1], snapped.shortest,
         snapped.slivers, snapped.cuts[0], snapped.cuts[1]);
-    // Snapping still tears both layers beyond the notch.
+    // Snapping still tears both layers beyond the 1 cm notch (several 7.5 mm elements; since
+    // relaxation also settles bending and springs, 9 to 45 cuts per layer over the lifts).
     ASSERT_EQ(snapped.cuts.size(), 2u);
-    EXPECT_GE(snapped.cuts[0], 10);
-    EXPECT_GE(snapped.cuts[1], 10);
+    EXPECT_GE(snapped.cuts[0], 6);
+    EXPECT_GE(snapped.cuts[1], 6);
     slivers[0] += plain.slivers;
     slivers[1] += snapped.slivers;
     shortest[0] = std::min(shortest[0], plain.shortest);
@@ -210,8 +211,9 @@ TEST(Layers, SnappingToNearbyVerticesKeepsTwoLayersCracksFromLeavingSlivers) {
   }
   std::printf("faces under 10 deg over the four lifts: %d without snapping, %d with\n", slivers[0],
               slivers[1]);
-  // Measured 16 against 9 faces (one realisation alone can go either way: 1 against 5 at
-  // 0.08 m), and a shortest edge of 0.43 mm against 1.02 mm.
+  // Measured 19 against 6 faces (one realisation alone can go either way), and a shortest
+  // edge of 1.01 mm against 1.04 mm (before relaxation took in bending and springs: 16
+  // against 9 faces, 0.43 mm against 1.02 mm).
   EXPECT_LT(slivers[1], slivers[0]);
   EXPECT_GE(shortest[1], shortest[0]);
 }

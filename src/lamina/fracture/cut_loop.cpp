@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <set>
 #include <utility>
 
 #include "lamina/fracture/node_tests.hpp"
 #include "lamina/fracture/stress_relaxation.hpp"
+#include "lamina/physics/sheet_energy.hpp"
 
 namespace lamina {
 namespace {
@@ -41,9 +44,18 @@ KeptRatios test_all(const SheetData& sheet, FractureOptions::Criterion criterion
   return kept;
 }
 
-/// Tests again the nodes flagged stale, clearing the flags.
+/// Tests again the nodes flagged stale, clearing the flags. Under "energy" a layer with a
+/// stale node is tested whole: its crack tips and their zones are found once, not per node
+/// (the entries are the same bit for bit).
 void retest_stale(const SheetData& sheet, FractureOptions::Criterion criterion, KeptRatios& kept) {
   for (std::size_t l = 0; l < sheet.layers.size(); ++l) {
+    std::vector<char>& stale = kept.stale[l];
+    if (criterion == FractureOptions::Criterion::Energy) {
+      if (std::find(stale.begin(), stale.end(), 1) == stale.end()) continue;
+      kept.ratio[l] = cut_ratios(sheet, static_cast<int>(l), criterion);
+      std::fill(stale.begin(), stale.end(), 0);
+      continue;
+    }
     for (int n = 0; n < sheet.layers[l].num_nodes(); ++n) {
       if (!kept.stale[l][static_cast<std::size_t>(n)]) continue;
       kept.ratio[l][static_cast<std::size_t>(n)] =
@@ -154,9 +166,77 @@ void mark_all_stale(KeptRatios& kept) {
   for (std::vector<char>& layer : kept.stale) std::fill(layer.begin(), layer.end(), 1);
 }
 
+/// The sheet's kinetic plus elastic energy, J.
+double sheet_total_energy(const SheetData& sheet) {
+  return sheet_energy(sheet.model, sheet.state.x, sheet.state.v).total();
+}
+
+/// How far, within one run of the loop, the cracks have run to reach each of their vertices
+/// (by layer and stable vertex id), m: a tip the run made carries on from there.
+class CrackAdvance {
+ public:
+  /// The distance the crack of a cut from the node at vertex `id` would have run at its far
+  /// end, m.
+  double after_cut(int layer, std::int64_t id, const NodeFracture& test) const {
+    return at(layer, id) + reach_of(test);
+  }
+
+  /// How far the node's crack reaches from it: its longer used half, m.
+  static double reach_of(const NodeFracture& test) {
+    double reach = 0.0;
+    for (const CrackRay& ray : test.path.ray)
+      if (ray.used) reach = std::max(reach, (ray.end - test.path.origin).norm());
+    return reach;
+  }
+
+  /// Records the vertices `ids` of the crack just cut from `origin` at vertex `id`, as far as
+  /// `reach` from it (a crack that ends on the boundary also lists the boundary's vertices it
+  /// runs along).
+  void record(const MaterialMesh& mesh, int layer, std::int64_t id, const Vec2& origin,
+              double reach, const std::vector<std::int64_t>& ids) {
+    const double start = at(layer, id);
+    for (std::int64_t v : ids) {
+      const auto it = std::lower_bound(mesh.vertex_id.begin(), mesh.vertex_id.end(), v);
+      if (it == mesh.vertex_id.end() || *it != v) continue;
+      const Vec2 X = mesh.X.row(it - mesh.vertex_id.begin());
+      if ((X - origin).norm() > reach) continue;
+      double& d = run_[{layer, v}];
+      d = std::max(d, start + (X - origin).norm());
+    }
+  }
+
+ private:
+  double at(int layer, std::int64_t id) const {
+    const auto it = run_.find({layer, id});
+    return it == run_.end() ? 0.0 : it->second;
+  }
+  std::map<std::pair<int, std::int64_t>, double> run_;
+};
+
 }  // namespace
 
+CutBudget cut_budget(const Scene& scene, int cuts_so_far) {
+  CutBudget budget;
+  budget.max_cuts = std::max(0, scene.fracture.max_cuts_per_frame - cuts_so_far);
+  budget.interval = scene.fracture.cut_every == FractureOptions::CutEvery::Substep
+                        ? scene.time.dt()
+                        : 1.0 / scene.time.fps;
+  return budget;
+}
+
+double max_crack_speed(const Scene& scene, int layer) {
+  if (scene.fracture.max_crack_speed > 0.0) return scene.fracture.max_crack_speed;
+  const Material& m = scene.layer_material(layer);
+  const double nu = m.poisson_ratio;
+  const double shear_speed = std::sqrt(m.youngs_modulus / (2.0 * (1.0 + nu) * m.density));
+  return shear_speed * (0.862 + 1.14 * nu) / (1.0 + nu);
+}
+
 CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene) {
+  return run_cut_loop(sheet, scene, cut_budget(scene, 0));
+}
+
+CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene, const CutBudget& budget) {
   const FractureOptions& options = scene.fracture;
   CutLoopReport report;
   // Nodes refused this frame (a cut too close to a constraint), by layer and material vertex.
@@ -168,7 +248,12 @@ CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene) {
   auto t_step = Clock::now();
   KeptRatios kept = test_all(sheet, options.criterion);
   report.tests_ms += ms_since(t_step);
-  while (static_cast<int>(report.cuts.size()) < options.max_cuts_per_frame) {
+  CrackAdvance advance;
+  std::vector<double> max_advance;
+  for (int l = 0; l < static_cast<int>(sheet.layers.size()); ++l)
+    max_advance.push_back(budget.interval > 0.0 ? max_crack_speed(scene, l) * budget.interval
+                                                : std::numeric_limits<double>::infinity());
+  while (static_cast<int>(report.cuts.size()) < budget.max_cuts) {
     t_step = Clock::now();
     retest_stale(sheet, options.criterion, kept);
     const auto [layer, node] = strongest_node(sheet, kept, refused);
@@ -187,6 +272,11 @@ CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene) {
       refuse(layer, vertex_id, RefusedNode::Reason::NearConstraint);
       continue;
     }
+    if (advance.after_cut(layer, vertex_id, best) > max_advance[l]) {
+      refuse(layer, vertex_id, RefusedNode::Reason::OutrunsWaves);
+      continue;
+    }
+    if (report.energy.empty()) report.energy.push_back(sheet_total_energy(sheet));
     // A cut whose path snapped onto cuts already there (its end within the snap distance of
     // a vertex the crack has passed) separates nothing: the node's wedge is not split. It is
     // not counted, and the node is skipped for the rest of the frame as a refused one.
@@ -206,12 +296,16 @@ CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene) {
       refuse(layer, vertex_id, RefusedNode::Reason::SeparatesNothing);
       continue;
     }
+    advance.record(sheet.mesh, layer, vertex_id, best.path.origin,
+                   CrackAdvance::reach_of(best) + options.min_vertex_distance, ids);
     report.cuts.push_back({layer, best.path.origin, best.path.direction, best.ratio,
                            sheet.layers[l].num_nodes() - nodes_before, 0.0, crack_cost});
-    if (!options.relaxation) continue;
-    t_step = Clock::now();
-    report.cuts.back().released_energy = relax_cut(sheet, scene, layer, ids, kept, report);
-    report.relax_ms += ms_since(t_step);
+    if (options.relaxation) {
+      t_step = Clock::now();
+      report.cuts.back().released_energy = relax_cut(sheet, scene, layer, ids, kept, report);
+      report.relax_ms += ms_since(t_step);
+    }
+    report.energy.push_back(sheet_total_energy(sheet));
   }
   return report;
 }

@@ -6,6 +6,9 @@
 /// frame's cap is reached. A node whose crack would run too close to a constraint at its
 /// vertex (back-cracking), or whose cut separates nothing, is refused for the rest of the
 /// loop. Between cuts only the nodes the last cut and its relaxation touched are tested again.
+/// A crack may not outrun the sheet's waves: within one run a crack's tip advances at most
+/// fracture.max_crack_speed (by default the layer's Rayleigh wave speed) times the time the
+/// run stands for; a tip that would go further waits for the next run.
 #include <cstdint>
 #include <vector>
 
@@ -33,7 +36,10 @@ struct CutRecord {
 struct RefusedNode {
   enum class Reason {
     NearConstraint,   ///< its crack would leave the vertex too close to a constraint there
-    SeparatesNothing  ///< its cut snapped onto cuts already there and split no wedge
+    SeparatesNothing,  ///< its cut snapped onto cuts already there and split no wedge
+    /// Its crack would run faster than fracture.max_crack_speed allows: it waits for the
+    /// next run of the loop, and is not refused for the rest of this one.
+    OutrunsWaves
   };
   int layer = 0;
   std::int64_t vertex_id = -1;
@@ -48,15 +54,36 @@ struct CutLoopReport {
   /// The sheet's topology changed (also when a cut separated nothing and was not counted).
   bool changed = false;
   int relax_iterations = 0;  ///< PCG iterations of the relaxations
+  /// The sheet's kinetic plus elastic energy (sheet_energy.hpp) before the loop and after
+  /// each cut and its relaxation, J: |cuts| + 1 entries, never rising (a cut keeps every
+  /// element's deformation and removes hinges; a relaxation only releases energy).
+  std::vector<double> energy;
   /// Time in the nodes' fracture tests, the topology changes (insertion, the sheet's update,
   /// state transfer) and the relaxations, ms.
   double tests_ms = 0.0, topology_ms = 0.0, relax_ms = 0.0;
 };
 
+/// What one run of the cut loop may do.
+struct CutBudget {
+  int max_cuts = 200;     ///< cracks inserted at most
+  double interval = 0.0;  ///< the time the run stands for, s (the crack-speed limit); 0: none
+};
+
+/// The budget of one run under scene.fracture: what is left of max_cuts_per_frame after
+/// `cuts_so_far` this frame, over a substep or a frame as fracture.cut_every says.
+CutBudget cut_budget(const Scene& scene, int cuts_so_far);
+
+/// How fast a crack in `layer` may run, m/s: fracture.max_crack_speed, or when it is 0 the
+/// Rayleigh wave speed c_R ≈ c_s·(0.862 + 1.14ν)/(1 + ν), c_s = √(E / 2(1+ν)ρ).
+double max_crack_speed(const Scene& scene, int layer);
+
 /// Runs the cut loop on `sheet` under scene.fracture until no node is over its threshold or
-/// fracture.max_cuts_per_frame cracks were inserted. Relaxation (fracture.relaxation) frees
-/// the new crack's nodes in its layer, and with fracture.relaxation_radius those within that
-/// material distance of it; its inertia term uses the scene's Δt.
+/// the budget's cracks were inserted. Relaxation (fracture.relaxation) frees the new crack's
+/// nodes in its layer, and with fracture.relaxation_radius those within that material
+/// distance of it; its inertia term uses the scene's Δt.
+CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene, const CutBudget& budget);
+
+/// The same with cut_budget(scene, 0).
 CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene);
 
 }  // namespace lamina

@@ -16,9 +16,10 @@ void face_fields(const MaterialMesh& mesh, int f, const Material& material,
                  const LayerTextures& textures, LayerFractureFields& out) {
   const Vec2 c =
       (mesh.X.row(mesh.F(f, 0)) + mesh.X.row(mesh.F(f, 1)) + mesh.X.row(mesh.F(f, 2))) / 3.0;
-  out.toughness[static_cast<std::size_t>(f)] = material.toughness * textures.toughness(c);
+  const double toughness = material.toughness * textures.toughness(c);
+  out.toughness[static_cast<std::size_t>(f)] = toughness;
   out.fracture_energy[static_cast<std::size_t>(f)] =
-      material.fracture_energy * textures.fracture_energy(c);
+      fracture_energy_of(material, toughness) * textures.fracture_energy(c);
   if (out.transform.empty()) return;
   // The angle texture varies the fibre angle by (sample − 1) × 180°.
   const Anisotropy& an = material.anisotropy;

@@ -1,7 +1,9 @@
 #include "lamina/fracture/node_tests.hpp"
 
+#include <algorithm>
 #include <cmath>
 
+#include "lamina/fracture/averaged_strength.hpp"
 #include "lamina/fracture/energy_release.hpp"
 #include "lamina/fracture/separation_tensor.hpp"
 
@@ -81,15 +83,26 @@ void energy_test(const SheetData& sheet, int layer, int node, const CrackTip& ti
   test.threshold = test.ratio > 0.0 ? test.eigenvalue / test.ratio : 0.0;
 }
 
-/// Under "energy": a tip's test becomes its energy test, and a node in another tip's zone
-/// does not crack (ratio 0); any other test is left as it is.
+/// A test's ratio lowered to `ratio` where that is less, its threshold following.
+void cap_ratio(double ratio, NodeFracture& test) {
+  if (!(ratio < test.ratio)) return;
+  test.ratio = ratio;
+  test.threshold = ratio > 0.0 ? test.eigenvalue / ratio : 0.0;
+}
+
+/// Under "energy": a tip's test becomes its energy test, a node in another tip's zone does not
+/// crack (ratio 0), and any other node cracks only where the averaged stress also reaches the
+/// strength (averaged_strength.hpp): its ratio is the lesser of the two. `averaged` is the
+/// averaged ratio of the node.
 void apply_tip_zones(const SheetData& sheet, int layer, const TipZones& zones, int node,
-                     NodeFracture& test) {
+                     double averaged, NodeFracture& test) {
   const int tip = zones.tip_at[static_cast<std::size_t>(node)];
   if (tip >= 0)
     energy_test(sheet, layer, node, zones.tips[static_cast<std::size_t>(tip)], test);
   else if (in_tip_zone(sheet, layer, zones, node))
     test.ratio = 0.0;
+  else
+    cap_ratio(averaged, test);
 }
 
 /// The full test of node `node` under `criterion`, with the layer's tip zones under "energy".
@@ -99,7 +112,11 @@ NodeFracture full_test(const SheetData& sheet, int layer, int node, const Mat2& 
   NodeFracture test =
       evaluate_node(sheet.mesh, sheet.layers[l], *sheet.fans, layer, separation,
                     sheet.fracture_fields[l].toughness, base_criterion(criterion), node);
-  if (zones != nullptr) apply_tip_zones(sheet, layer, *zones, node, test);
+  if (zones != nullptr) {
+    const bool tip = zones->tip_at[static_cast<std::size_t>(node)] >= 0;
+    apply_tip_zones(sheet, layer, *zones, node,
+                    tip ? 0.0 : averaged_strength_ratio(sheet, layer, node), test);
+  }
   return test;
 }
 
@@ -126,8 +143,10 @@ std::vector<NodeFracture> fracture_tests(const SheetData& sheet, int layer, Crit
                      sheet.fracture_fields[l].toughness, base_criterion(criterion));
   if (criterion != Criterion::Energy) return tests;
   const TipZones zones = tip_zones(sheet, layer);
+  const std::vector<double> averaged = averaged_strength_ratios(sheet, layer);
   for (int n = 0; n < sheet.layers[l].num_nodes(); ++n)
-    apply_tip_zones(sheet, layer, zones, n, tests[static_cast<std::size_t>(n)]);
+    apply_tip_zones(sheet, layer, zones, n, averaged[static_cast<std::size_t>(n)],
+                    tests[static_cast<std::size_t>(n)]);
   return tests;
 }
 
@@ -146,12 +165,15 @@ std::vector<double> cut_ratios(const SheetData& sheet, int layer, Criterion crit
                       sheet.fracture_fields[l].toughness, base_criterion(criterion), 1.0);
   if (criterion != Criterion::Energy) return ratios;
   const TipZones zones = tip_zones(sheet, layer);
+  const std::vector<double> averaged = averaged_strength_ratios(sheet, layer);
   for (int n = 0; n < sheet.layers[l].num_nodes(); ++n) {
     const auto nu = static_cast<std::size_t>(n);
     if (zones.tip_at[nu] >= 0)
       ratios[nu] = full_test(sheet, layer, n, tensors[nu], criterion, &zones).ratio;
     else if (in_tip_zone(sheet, layer, zones, n))
       ratios[nu] = 0.0;
+    else
+      ratios[nu] = std::min(ratios[nu], averaged[nu]);
   }
   return ratios;
 }
@@ -164,6 +186,10 @@ double cut_ratio(const SheetData& sheet, int layer, int node, Criterion criterio
     if (zones.tip_at[static_cast<std::size_t>(node)] >= 0)
       return full_test(sheet, layer, node, tensor, criterion, &zones).ratio;
     if (in_tip_zone(sheet, layer, zones, node)) return 0.0;
+    return std::min(
+        screened_ratio(sheet.mesh, sheet.layers[l], *sheet.fans, layer, tensor,
+                       sheet.fracture_fields[l].toughness, base_criterion(criterion), node, 1.0),
+        averaged_strength_ratio(sheet, layer, node));
   }
   return screened_ratio(sheet.mesh, sheet.layers[l], *sheet.fans, layer, tensor,
                         sheet.fracture_fields[l].toughness, base_criterion(criterion), node, 1.0);

@@ -46,12 +46,25 @@ struct Material {
   Texture toughness_texture;
   /// G_c, J/m²: the energy a crack takes per unit area of new crack face (thickness × length).
   /// Under fracture.criterion "energy" a crack tip grows only when the energy it would
-  /// release pays it (docs/fracture.md); the default gives the characteristic length
-  /// E·G_c/σ² of about 3 cm that real paper has, with σ = toughness / thickness.
-  double fracture_energy = 60.0;
+  /// release pays it (docs/fracture.md). Empty ("auto"): the G_c that gives the material
+  /// paper's characteristic length, see fracture_energy_of.
+  std::optional<double> fracture_energy;
   Texture fracture_energy_texture;
   Anisotropy anisotropy;
 };
+
+/// Paper's characteristic length E·G_c/σ_c², m: with E 3–9 GPa, tensile strength 23–51 MPa
+/// and a fracture energy of about 10 kJ/m², about 4 cm (docs/fracture.md).
+constexpr double kPaperCharacteristicLength = 0.04;
+
+/// The material's G_c at toughness `toughness` (N/m, the material's own or a texture's
+/// sample of it): its fracture_energy, or for "auto" σ_c²·ℓ/E with σ_c = toughness / d and
+/// ℓ = kPaperCharacteristicLength, J/m².
+inline double fracture_energy_of(const Material& m, double toughness) {
+  if (m.fracture_energy) return *m.fracture_energy;
+  const double strength = toughness / m.thickness;
+  return strength * strength * kPaperCharacteristicLength / m.youngs_modulus;
+}
 
 /// A colour image over material space for pictures only (render, OBJ/MTL, Blender): material
 /// point (u, v) shows the image at (u / size.x, v / size.y), repeated, the image's bottom-left
@@ -129,6 +142,13 @@ struct FractureOptions {
   double snap_fraction = 0.0;
   double min_crack_angle_deg = 11.25;
   int max_cuts_per_frame = 200;
+  /// When the cut loop runs: after every substep (the frame rate is then only an output rate)
+  /// or once after a frame's substeps (the paper's Algorithm 1).
+  enum class CutEvery { Substep, Frame };
+  CutEvery cut_every = CutEvery::Frame;
+  /// How fast a crack tip may run, m/s: within one run of the cut loop a crack grows at most
+  /// this speed times the time the run stands for. 0: the layer's Rayleigh wave speed.
+  double max_crack_speed = 0.0;
 };
 
 /// Solver settings (an addition to DESIGN §6.2): how the dynamics are integrated.

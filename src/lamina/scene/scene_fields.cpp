@@ -39,24 +39,24 @@ Codec<Vec3> color() {
   return c;
 }
 
-// k_b: a number ≥ 0 or "auto" (empty optional).
-Codec<std::optional<double>> bending_stiffness() {
-  Codec<double> n = number(at_least(0));
+// A number in `n`'s range, or "auto" (the empty optional): k_b and G_c.
+Codec<std::optional<double>> number_or_auto(Codec<double> n) {
   Codec<std::optional<double>> c;
-  c.read = [n](std::optional<double>& out, const json& v, const std::string& p,
-               const Context& ctx) {
+  const std::string range = n.schema.value("range", "");
+  c.read = [n, range](std::optional<double>& out, const json& v, const std::string& p,
+                      const Context& ctx) {
     if (v == "auto") {
       out.reset();
       return;
     }
     if (!v.is_number())
-      ctx.fail(p, "got " + describe_value(v) + ", expected a number ≥ 0 or \"auto\"");
+      ctx.fail(p, "got " + describe_value(v) + ", expected a number " + range + " or \"auto\"");
     double d = 0;
     n.read(d, v, p, ctx);
     out = d;
   };
   c.write = [](const std::optional<double>& k) { return k ? json(*k) : json("auto"); };
-  c.schema = {{"type", "number | \"auto\""}, {"range", "≥ 0"}};
+  c.schema = {{"type", "number | \"auto\""}, {"range", range}};
   return c;
 }
 
@@ -212,18 +212,22 @@ SpecPtr<Material> material_spec() {
             "β, stiffness-proportional damping (Table 1 gives 0.05–0.1; see docs/dynamics.md)"),
       field("air_drag", &Material::air_drag, number(between(0, 1, true, false)), "",
             "γ, velocities are multiplied by it every substep"),
-      field("bending_stiffness", &Material::bending_stiffness, bending_stiffness(), "N·m",
+      field("bending_stiffness", &Material::bending_stiffness, number_or_auto(number(at_least(0))),
+            "N·m",
             "k_b; \"auto\" calibrates it to the plate rigidity: D/3.2 with D = E d³ / 12(1 − ν²)"),
       field("toughness", &Material::toughness, number(above(0)), "N/m",
-            "fracture threshold: a line traction under fracture.criterion \"traction\" (the "
-            "default), a force in N under \"force\" (docs/fracture.md)"),
+            "strength as a line traction (strength × thickness): what a node's traction, and "
+            "under \"energy\" the averaged stress × thickness, must reach; a force in N under "
+            "\"force\" (docs/fracture.md)"),
       field("toughness_texture", &Material::toughness_texture, texture(), "",
             "scales the toughness per point")
           .default_note("none"),
-      field("fracture_energy", &Material::fracture_energy, number(above(0)), "J/m²",
+      field("fracture_energy", &Material::fracture_energy, number_or_auto(number(above(0))),
+            "J/m²",
             "G_c, the energy per unit area of new crack face; under fracture.criterion "
-            "\"energy\" a crack tip grows when the energy it releases pays it "
-            "(docs/fracture.md)"),
+            "\"energy\" a crack tip grows when the energy it releases pays it; "
+            "\"auto\" gives the material paper's characteristic length E·G_c/σ_c² = 4 cm, "
+            "σ_c = toughness / thickness (docs/fracture.md)"),
       field("fracture_energy_texture", &Material::fracture_energy_texture, texture(), "",
             "scales the fracture energy per point")
           .default_note("none"),
@@ -363,10 +367,11 @@ SpecPtr<FractureOptions> fracture_spec() {
       field("enabled", &FractureOptions::enabled, boolean(), "", "whether the sheet may tear"),
       field("criterion", &FractureOptions::criterion,
             choice<C>({{"traction", C::Traction}, {"force", C::Force}, {"energy", C::Energy}}), "",
-            "\"traction\": eigenvalue per unit crack length against toughness in N/m, the same "
-            "on any mesh; \"force\": eigenvalue against toughness in N (the paper); "
-            "\"energy\": crack tips grow when the energy they release reaches fracture_energy "
-            "(virtual crack closure), other nodes crack at the toughness as under \"traction\""),
+            "\"traction\": eigenvalue per unit crack length against toughness in N/m, the "
+            "same on any mesh; \"force\": eigenvalue against toughness in N (the paper); "
+            "\"energy\": a crack tip grows when the energy it releases pays fracture_energy "
+            "(virtual crack closure), and elsewhere a node cracks when its traction and the "
+            "stress averaged over half the characteristic length both reach the toughness"),
       field("relaxation", &FractureOptions::relaxation, boolean(), "",
             "relax stress after every cut (paper Eq. 3); false shatters"),
       field("relaxation_radius", &FractureOptions::relaxation_radius, number(at_least(0)), "m",
@@ -385,6 +390,16 @@ SpecPtr<FractureOptions> fracture_spec() {
             "a branch closer than this to an existing cut is refused"),
       field("max_cuts_per_frame", &FractureOptions::max_cuts_per_frame, integer(at_least(1)), "",
             "cap on cuts inserted per frame"),
+      field("cut_every", &FractureOptions::cut_every,
+            choice<FractureOptions::CutEvery>({{"frame", FractureOptions::CutEvery::Frame},
+                                               {"substep", FractureOptions::CutEvery::Substep}}),
+            "",
+            "when the cut loop runs: \"frame\", once after each frame's substeps (the paper); "
+            "\"substep\", after every substep, so the frame rate is only an output rate"),
+      field("max_crack_speed", &FractureOptions::max_crack_speed, number(at_least(0)), "m/s",
+            "a crack tip runs at most this fast: one run of the cut loop grows a crack by at "
+            "most this speed times a substep (or a frame); 0: the layer's Rayleigh wave speed, "
+            "the limit of a running crack"),
   };
   return spec;
 }

@@ -256,17 +256,25 @@ FrameStats Simulation::advance_frame() {
   auto t_stage = Clock::now();
   if (scene_.mesh.adaptive && scene_.mesh.remesh && scene_.fracture.enabled) remesh_step(stats);
   stats.remesh_ms = ms_since(t_stage);
-  // The frame's substeps of dynamics.
-  t_stage = Clock::now();
-  for (int k = 0; k < scene_.time.substeps; ++k)
-    substep((frame_ * scene_.time.substeps + k) * dt, dt, stats);
-  stats.dynamics_ms = ms_since(t_stage);
+  // The frame's substeps of dynamics, each followed by Algorithm 1's cut loop under
+  // fracture.cut_every "substep", so the frame rate is only an output rate.
+  const bool tear = scene_.fracture.enabled;
+  const bool every_substep = scene_.fracture.cut_every == FractureOptions::CutEvery::Substep;
+  for (int k = 0; k < scene_.time.substeps; ++k) {
+    const double t0 = (frame_ * scene_.time.substeps + k) * dt;
+    t_stage = Clock::now();
+    substep(t0, dt, stats);
+    stats.dynamics_ms += ms_since(t_stage);
+    t_stage = Clock::now();
+    if (tear && every_substep) fracture_step(t0 + dt, stats);
+    stats.fracture_ms += ms_since(t_stage);
+  }
   ++frame_;
   time_ = frame_ / scene_.time.fps;
-  // Algorithm 1's cut loop, with stress relaxation after every cut.
+  // Or once after the frame (the paper), with stress relaxation after every cut.
   t_stage = Clock::now();
-  if (scene_.fracture.enabled) fracture_step(stats);
-  stats.fracture_ms = ms_since(t_stage);
+  if (tear && !every_substep) fracture_step(time_, stats);
+  stats.fracture_ms += ms_since(t_stage);
   stats.after_cuts_ms = std::max(0.0, stats.fracture_ms - stats.cut_loop_ms);
   measure_into(stats);
   stats.wall_ms = ms_since(t_frame);
@@ -367,38 +375,43 @@ std::vector<Vec3> Simulation::limit_strain(double dt, const Points3& x_unlimited
                                 stats.handle_forces);
 }
 
-void Simulation::fracture_step(FrameStats& stats) {
+void Simulation::fracture_step(double t, FrameStats& stats) {
   const auto t_loop = Clock::now();
-  CutLoopReport report = run_cut_loop(sheet_, scene_);
-  stats.cut_loop_ms = ms_since(t_loop);
-  stats.new_cuts = static_cast<int>(report.cuts.size());
+  CutLoopReport report = run_cut_loop(sheet_, scene_, cut_budget(scene_, stats.new_cuts));
+  stats.cut_loop_ms += ms_since(t_loop);
+  stats.new_cuts += static_cast<int>(report.cuts.size());
   for (const CutRecord& cut : report.cuts) {
     stats.fracture_released += cut.released_energy;
     stats.fracture_dissipated += cut.dissipated_energy;
   }
-  stats.cut_log = std::move(report.cuts);
+  stats.cut_log.insert(stats.cut_log.end(), report.cuts.begin(), report.cuts.end());
   stats.relax_iterations += report.relax_iterations;
   stats.tests_ms += report.tests_ms;
   stats.topology_ms += report.topology_ms;
   stats.relax_ms += report.relax_ms;
-  if (report.changed) settle_after_cuts();
+  if (report.changed) settle_after_cuts(t);
 }
 
-void Simulation::settle_after_cuts() {
-  // The solvers are rebuilt once for the frame's cuts, and the sheet strain-limited once more.
-  // (Refining back to quality here, with cracks meeting at small angles, made Delaunay
-  // refinement pack triangles of 1e-9 m² into those corners and the velocity solve 2–3×
-  // slower; that is left to RE_MESH and its sizing field.)
+void Simulation::settle_after_cuts(double t) {
+  // The solvers are rebuilt once for the run's cuts. (Refining back to quality here, with
+  // cracks meeting at small angles, made Delaunay refinement pack triangles of 1e-9 m² into
+  // those corners and the velocity solve 2–3× slower; that is left to RE_MESH and its sizing
+  // field.)
   rebuild_solvers();
   const double dt = scene_.time.dt();
-  limiter_->apply(sheet_.model, sheet_.state.x, sheet_.state.v, sheet_.held.pinned,
-                  limit_options(scene_), dt);
+  // After a frame's cuts (fracture.cut_every "frame") the sheet is strain-limited once more
+  // before the frame is written. After a substep's it is not: the next substep limits it
+  // within the dynamics, and a limiter pass here would turn its corrections into velocity
+  // (Δx/Δt) and add kinetic energy nothing had stored, on every substep that cuts.
+  if (scene_.fracture.cut_every == FractureOptions::CutEvery::Frame)
+    limiter_->apply(sheet_.model, sheet_.state.x, sheet_.state.v, sheet_.held.pinned,
+                    limit_options(scene_), dt);
   // Relaxation and the limiter move nodes without seeing the bodies, and a vertex inserted on
   // a cut is interpolated on a face that may have wrapped one: every body pushes the sheet out
   // once more where it stands (a dynamic one takes the reaction), so no frame is written with
   // nodes inside.
   ContactSheet contact = contact_sheet();
-  push_sheet_out(scene_.obstacles, time_, dt, obstacles_, contact);
+  push_sheet_out(scene_.obstacles, t, dt, obstacles_, contact);
   check_finite("fracture");
 }
 

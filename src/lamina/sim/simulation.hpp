@@ -80,11 +80,12 @@ class Simulation {
   /// per obstacle how far the limiter moved it.
   std::vector<Vec3> limit_strain(double dt, const Points3& x_unlimited, const Points3& reaction,
                                  const BodyShares& shares, FrameStats& stats);
-  /// The cut loop (fracture/cut_loop.hpp) and, if it cut, what follows once per frame.
-  void fracture_step(FrameStats& stats);
-  /// After the frame's cuts: solvers rebuilt, the sheet strain-limited once more and pushed
-  /// out of every body.
-  void settle_after_cuts();
+  /// The cut loop (fracture/cut_loop.hpp) at time t, after a substep or a frame, with what is
+  /// left of the frame's cuts, and if it cut, what follows.
+  void fracture_step(double t, FrameStats& stats);
+  /// After a run of cuts: solvers rebuilt, the sheet strain-limited once more and pushed out
+  /// of every body where they stand at time t.
+  void settle_after_cuts(double t);
   /// Measured state of the frame's end into `s` (counts, energies, stretch, obstacles).
   void measure_into(FrameStats& s) const;
   void check_finite(const char* stage) const;
