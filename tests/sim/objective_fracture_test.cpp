@@ -1,6 +1,7 @@
 // Fracture inside the frame: the cut loop runs after every substep, so the frame rate is an
 // output rate and nothing else.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <string>
 
@@ -69,6 +70,30 @@ TEST(ObjectiveFracture, CuttingOncePerFrameMakesTheFrameRateMatter) {
              !(at30.state().x == at60.state().x);
   }
   EXPECT_TRUE(differ);
+}
+
+TEST(ObjectiveFracture, CuttingAfterEverySubstepIsTheSameWithOneAndTwoThreadsAndAfterResume) {
+  const Scene scene = pulled_plate(30, 10);
+  Points3 one;
+  int cuts = 0;
+  {
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 1);
+    Simulation sim(scene);
+    for (int f = 0; f < 12; ++f) cuts += sim.advance_frame().new_cuts;
+    one = sim.state().x;
+  }
+  ASSERT_GE(cuts, 3);
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  Simulation sim(scene);
+  for (int f = 0; f < 6; ++f) sim.advance_frame();
+  const CheckpointData checkpoint = sim.checkpoint("h");
+  for (int f = 6; f < 12; ++f) sim.advance_frame();
+  ASSERT_EQ(sim.state().x.rows(), one.rows());
+  EXPECT_TRUE(sim.state().x == one) << "1 and 2 threads differ";
+  Simulation resumed(scene, checkpoint);
+  for (int f = 6; f < 12; ++f) resumed.advance_frame();
+  ASSERT_EQ(resumed.state().x.rows(), one.rows());
+  EXPECT_TRUE(resumed.state().x == one) << "the resumed run differs";
 }
 
 }  // namespace
