@@ -23,8 +23,9 @@ Scene plate(double edge, bool notch) {
     "materials": {"paper": {"toughness": 4}},
     "sheet": {"size": [0.2, 0.2], "notches": )" +
                          notches + R"(, "layers": [{"material": "paper"}]},
-    "mesh": {"max_edge": )" + std::to_string(edge) +
-                         R"(, "min_edge": )" + std::to_string(edge) + R"(, "adaptive": false}})",
+    "mesh": {"max_edge": )" +
+                         std::to_string(edge) + R"(, "min_edge": )" + std::to_string(edge) +
+                         R"(, "adaptive": false}})",
                      "averaged_strength_test.json", test::source_dir() / "tests" / "scenes");
 }
 

@@ -52,8 +52,7 @@ TEST(Examples, TheBallTearsThroughThePaperAndSlowsDoingIt) {
       "free fall), at z = %.3f m; cuts %d, %d pieces, %d triangles; deepest node %.4f m "
       "inside\n",
       triangles, smallest, largest, slowest, v0, least_share, last.obstacles[0].position.z(),
-      last.cuts[0],
-      last.fragments[0], last.triangles, deepest);
+      last.cuts[0], last.fragments[0], last.triangles, deepest);
   EXPECT_GT(smallest, 0.5 * 0.0075);  // Delaunay refinement meets h with triangles of 0.55-1 h
   EXPECT_LT(smallest, 0.0075);
   EXPECT_LE(largest, 0.06);

@@ -14,14 +14,16 @@ namespace {
 /// A 10 × 15 cm sheet of default paper with a 2 cm notch from its left edge, its top and
 /// bottom pulled 2 cm apart over 0.4 s, no gravity, at `fps` and `substeps`; by default
 /// under "energy" with the cut loop after every substep.
-Scene pulled_plate(double fps, int substeps,
-                   const std::string& fracture = R"({"criterion": "energy", "cut_every": "substep"})") {
+Scene pulled_plate(
+    double fps, int substeps,
+    const std::string& fracture = R"({"criterion": "energy", "cut_every": "substep"})") {
   return test::scene_from(R"({"version": 1, "gravity": [0, 0, 0],
     "time": {"fps": )" + std::to_string(fps) +
                           R"(, "substeps": )" + std::to_string(substeps) + R"(},
     "materials": {"paper": {}},
     "sheet": {"size": [0.1, 0.15], "notches": [[[0.0, 0.075], [0.02, 0.075]]]},
-    "fracture": )" + fracture + R"(,
+    "fracture": )" + fracture +
+                          R"(,
     "handles": [
       {"region": {"box": [[0.0, 0.0], [0.1, 0.01]]},
        "keyframes": [{"t": 0, "translate": [0, 0, 0]}, {"t": 0.4, "translate": [0, -0.01, 0]}]},

@@ -110,7 +110,8 @@ std::vector<double> averaged_strength_ratios(const SheetData& sheet, int layer) 
                           static_cast<long>(std::floor(p.y() / cell)));
   };
   std::map<std::pair<long, long>, std::vector<int>> grid;
-  for (int f = 0; f < nf; ++f) grid[cell_of(samples[static_cast<std::size_t>(f)].centroid)].push_back(f);
+  for (int f = 0; f < nf; ++f)
+    grid[cell_of(samples[static_cast<std::size_t>(f)].centroid)].push_back(f);
   const LayerTopology& topo = sheet.layers[static_cast<std::size_t>(layer)];
   std::vector<double> ratios(static_cast<std::size_t>(nn), 0.0);
   parallel_for(nn, [&](std::ptrdiff_t n) {

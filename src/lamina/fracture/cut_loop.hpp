@@ -35,7 +35,7 @@ struct CutRecord {
 /// A node the loop refused, by layer and the stable id of its material vertex.
 struct RefusedNode {
   enum class Reason {
-    NearConstraint,   ///< its crack would leave the vertex too close to a constraint there
+    NearConstraint,    ///< its crack would leave the vertex too close to a constraint there
     SeparatesNothing,  ///< its cut snapped onto cuts already there and split no wedge
     /// Its crack would run faster than fracture.max_crack_speed allows: it waits for the
     /// next run of the loop, and is not refused for the rest of this one.

@@ -65,8 +65,9 @@ void number_free_nodes(const SheetModel& model, const std::vector<char>& free, R
   for (std::size_t e : sys.elements)
     for (int n : model.elements[e].nodes) near[static_cast<std::size_t>(n)] = 1;
   for (const Spring& s : model.springs)
-    sys.springs = sys.springs || (s.alive && (near[static_cast<std::size_t>(s.a)] ||
-                                              near[static_cast<std::size_t>(s.b)]));
+    sys.springs =
+        sys.springs ||
+        (s.alive && (near[static_cast<std::size_t>(s.a)] || near[static_cast<std::size_t>(s.b)]));
   sys.stiffness.resize(sys.elements.size());
   for (std::size_t k = 0; k < sys.elements.size(); ++k) {
     const MembraneElement& el = model.elements[sys.elements[k]];
@@ -92,7 +93,9 @@ void build_pattern(const SheetModel& model, RelaxSystem& sys) {
     add_pairs(std::array<int, 2>{model.springs[k].a, model.springs[k].b});
   sys.T.build_pattern(static_cast<int>(sys.nodes.size()), std::move(pairs));
   // The block that (a, b) of A goes to, −1 where a node is held.
-  auto slot = [&](int a, int b) { return at(a) >= 0 && at(b) >= 0 ? sys.T.find(at(b), at(a)) : -1; };
+  auto slot = [&](int a, int b) {
+    return at(a) >= 0 && at(b) >= 0 ? sys.T.find(at(b), at(a)) : -1;
+  };
   sys.slots.resize(sys.elements.size());
   for (std::size_t k = 0; k < sys.elements.size(); ++k) {
     const auto& en = model.elements[sys.elements[k]].nodes;
@@ -107,8 +110,8 @@ void build_pattern(const SheetModel& model, RelaxSystem& sys) {
   }
   for (std::size_t k : sys.free_springs) {
     const Spring& sp = model.springs[k];
-    sys.spring_slots.push_back({slot(sp.a, sp.a), slot(sp.a, sp.b), slot(sp.b, sp.a),
-                                slot(sp.b, sp.b)});
+    sys.spring_slots.push_back(
+        {slot(sp.a, sp.a), slot(sp.a, sp.b), slot(sp.b, sp.a), slot(sp.b, sp.b)});
   }
 }
 

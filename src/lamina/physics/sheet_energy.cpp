@@ -19,8 +19,8 @@ double spring_energy_total(const SheetModel& model, const Points3& x) {
     const Spring& s = model.springs[k];
     if (!s.alive) continue;
     energy += adhesive_energy(x.row(s.a), x.row(s.b),
-                              normals.row(static_cast<Eigen::Index>(k)).transpose(),
-                              s.rest_length, s.stiffness);
+                              normals.row(static_cast<Eigen::Index>(k)).transpose(), s.rest_length,
+                              s.stiffness);
   }
   return energy;
 }

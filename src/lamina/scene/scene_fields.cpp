@@ -222,8 +222,7 @@ SpecPtr<Material> material_spec() {
       field("toughness_texture", &Material::toughness_texture, texture(), "",
             "scales the toughness per point")
           .default_note("none"),
-      field("fracture_energy", &Material::fracture_energy, number_or_auto(number(above(0))),
-            "J/m²",
+      field("fracture_energy", &Material::fracture_energy, number_or_auto(number(above(0))), "J/m²",
             "G_c, the energy per unit area of new crack face; under fracture.criterion "
             "\"energy\" a crack tip grows when the energy it releases pays it; "
             "\"auto\" gives the material paper's characteristic length E·G_c/σ_c² = 4 cm, "
