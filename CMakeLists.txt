@@ -81,9 +81,10 @@ lamina_module(remesh remesh lamina_fracture)
 lamina_module(sim sim lamina_physics lamina_fracture lamina_remesh lamina_triangulation lamina_scene lamina_io
               spdlog::spdlog fmt::fmt)
 lamina_module(render render lamina_io lamina_fracture PNG::PNG TBB::tbb)
+lamina_module(sweep sweep lamina_sim lamina_render)
 
 add_library(lamina INTERFACE)
-target_link_libraries(lamina INTERFACE lamina_sim lamina_render)
+target_link_libraries(lamina INTERFACE lamina_sim lamina_render lamina_sweep)
 
 add_executable(lamina_cli app/lamina.cpp)
 set_target_properties(lamina_cli PROPERTIES OUTPUT_NAME lamina)

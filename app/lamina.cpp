@@ -15,6 +15,8 @@
 #include "lamina/render/render_run.hpp"
 #include "lamina/scene/scene_io.hpp"
 #include "lamina/sim/runner.hpp"
+#include "lamina/sweep/sweep_collect.hpp"
+#include "lamina/sweep/sweep_folder.hpp"
 
 namespace {
 
@@ -46,7 +48,8 @@ int report(const lamina::RunOutcome& r, bool quiet) {
   if (r.exit_code != 0)
     std::fprintf(stderr, "lamina: %s\n", r.reason.c_str());
   else if (!quiet)
-    std::fprintf(stderr, "lamina: %d frames in %s\n", r.frames_done, r.out.string().c_str());
+    std::fprintf(stderr, "lamina: %d frames in %s%s%s\n", r.frames_done, r.out.string().c_str(),
+                 r.reason.empty() ? "" : " (", r.reason.empty() ? "" : (r.reason + ")").c_str());
   return r.exit_code;
 }
 
@@ -101,6 +104,9 @@ void add_run_command(CLI::App& app, RunCommand& command) {
   run->add_option("--progress", command.progress, "progress on stderr")
       ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}));
   run->add_flag("--force", request.force, "replace an existing output folder");
+  run->add_flag("--continue", request.continue_existing,
+                "take up OUT if it holds a run of this scene: skip it if it finished, resume "
+                "it from its newest checkpoint if it was killed");
   run->add_option("--checkpoint-every", command.checkpoint_every,
                   "write a checkpoint every K frames (overrides output.checkpoint_every)")
       ->check(CLI::PositiveNumber);
@@ -229,6 +235,81 @@ int render_command(RenderCommand& command, bool quiet) {
   return 0;
 }
 
+/// `lamina sweep` and `lamina sweep collect`, bound to the command line.
+struct SweepCommand {
+  CLI::App* subcommand = nullptr;
+  CLI::App* collect = nullptr;
+  std::string scene_path, out, seeds, lamina, collect_dir, x_axis;
+  std::vector<std::string> vary, sets;
+  int frames = 0, threads = 1;
+  bool force = false;
+};
+
+/// Declares `lamina sweep SCENE --vary ... -o DIR` and `lamina sweep collect DIR`.
+void add_sweep_command(CLI::App& app, SweepCommand& command) {
+  auto* sweep = command.subcommand = app.add_subcommand(
+      "sweep", "write a sweep folder: a scene per combination of values, a job list, and "
+               "launchers for GNU parallel and Slurm");
+  sweep->add_option("scene", command.scene_path, "scene file (JSON)");
+  sweep->add_option("--vary", command.vary,
+                    "a scene field and its values: PATH=V1,V2,... (repeatable)");
+  sweep->add_option("--seeds", command.seeds, "vary the seed too, over A-B (inclusive)");
+  sweep->add_option("--set", command.sets, "override a scene field in every run: PATH=VALUE");
+  sweep->add_option("--frames", command.frames, "number of frames of every run")
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("--threads", command.threads, "worker threads of each run (default 1)")
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("--lamina", command.lamina,
+                    "the lamina command the jobs call (default: this binary's path)");
+  sweep->add_option("-o,--out", command.out, "sweep folder");
+  sweep->add_flag("--force", command.force, "replace an existing sweep folder");
+  auto* collect = command.collect = sweep->add_subcommand(
+      "collect", "gather a sweep's run summaries into results.csv and plot them");
+  collect->add_option("dir", command.collect_dir, "sweep folder")->required();
+  collect->add_option("--x", command.x_axis, "the varied path the plots run along");
+}
+
+/// The path of the running binary, which the jobs of a sweep call by default.
+std::string this_binary(const char* argv0) {
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(argv0) : self.string();
+}
+
+/// Runs `lamina sweep`: writes the sweep folder, or collects one.
+int sweep_command(const SweepCommand& command, bool quiet, const char* argv0) {
+  if (*command.collect) {
+    const lamina::SweepResults results = lamina::collect_sweep(command.collect_dir, command.x_axis);
+    if (!quiet)
+      std::fprintf(stderr, "lamina: %zu runs in %s/results.csv, plots in %s/plots\n",
+                   results.runs.size(), command.collect_dir.c_str(), command.collect_dir.c_str());
+    return 0;
+  }
+  if (command.scene_path.empty() || command.out.empty() ||
+      (command.vary.empty() && command.seeds.empty()))
+    throw lamina::Error(lamina::ErrorKind::Usage, "sweep",
+                        "expected lamina sweep SCENE --vary PATH=V1,V2,... [--seeds A-B] -o DIR "
+                        "(or lamina sweep collect DIR)");
+  lamina::SweepRequest request;
+  request.scene_path = command.scene_path;
+  request.overrides = command.sets;
+  for (const std::string& v : command.vary) request.axes.push_back(lamina::parse_vary(v));
+  if (!command.seeds.empty()) request.axes.push_back(lamina::parse_seeds(command.seeds));
+  if (command.frames > 0) request.frames = command.frames;
+  request.out = command.out;
+  request.force = command.force;
+  request.threads = command.threads;
+  request.lamina = command.lamina.empty() ? this_binary(argv0) : command.lamina;
+  const auto runs = lamina::write_sweep(request);
+  if (!quiet)
+    std::fprintf(stderr,
+                 "lamina: %zu runs in %s; run them with %s/run-parallel (GNU parallel) or "
+                 "`cd %s && sbatch slurm.sbatch` (Slurm), then lamina sweep collect %s\n",
+                 runs.size(), command.out.c_str(), command.out.c_str(), command.out.c_str(),
+                 command.out.c_str());
+  return 0;
+}
+
 /// Runs `lamina schema`: prints the scene reference, as JSON or as Markdown.
 int schema_command(bool markdown) {
   if (markdown)
@@ -258,6 +339,8 @@ int main(int argc, char** argv) {
   add_validate_command(app, validate);
   RenderCommand render;
   add_render_command(app, render);
+  SweepCommand sweep;
+  add_sweep_command(app, sweep);
 
   auto* info_cmd = app.add_subcommand("info", "summarise a run folder");
   std::string info_path;
@@ -282,6 +365,7 @@ int main(int argc, char** argv) {
     if (*resume.subcommand) return resume_command(resume, verbosity, quiet, argc, argv);
     if (*validate.subcommand) return validate_command(validate);
     if (*render.subcommand) return render_command(render, quiet);
+    if (*sweep.subcommand) return sweep_command(sweep, quiet, argv[0]);
     if (*info_cmd) return info(info_path);
     if (*schema) return schema_command(markdown);
   } catch (const lamina::Error& e) {

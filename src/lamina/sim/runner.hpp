@@ -1,18 +1,21 @@
 #pragma once
 /// `lamina run`: a scene simulated frame by frame into its output folder (DESIGN §6.3).
+#include <tbb/global_control.h>
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "lamina/scene/scene.hpp"
+#include "lamina/sim/run_writer.hpp"
+#include "lamina/sim/simulation.hpp"
+
 namespace lamina {
 
 enum class ProgressMode { Auto, Bar, Plain, Json, None };
-
-/// How much of the log reaches stderr (log.txt always gets everything from info up).
-enum class Verbosity { Quiet, Normal, Verbose };
 
 struct RunRequest {
   std::filesystem::path scene_path;
@@ -23,18 +26,37 @@ struct RunRequest {
   std::optional<int> checkpoint_every;       ///< overrides output.checkpoint_every
   int threads = 0;                           ///< 0 ⇒ all cores
   bool force = false;
+  /// `--continue`: an OUT that holds a run of the same scene (its hash) is not refused but
+  /// taken up: skipped if it finished, resumed from its newest valid checkpoint if it was
+  /// killed or interrupted, started again if it has none.
+  bool continue_existing = false;
   ProgressMode progress = ProgressMode::Auto;
   Verbosity verbosity = Verbosity::Normal;
   std::vector<std::string> argv;                 ///< recorded in the manifest
   const std::atomic<bool>* interrupt = nullptr;  ///< set by a signal handler: stop after the frame
 };
 
-struct RunOutcome {
-  int exit_code = 0;  ///< 0 done, 1 simulation failed, 130 interrupted
-  int frames_done = 0;
-  std::filesystem::path out;
-  std::string reason;  ///< why it stopped early
+/// A run set up and ready to advance: its simulation, the writer of its folder, and the
+/// thread limit it runs under for as long as it lives. `lamina run` and `lamina resume`
+/// drive one to its frame count; the Python module advances one frame by frame.
+struct ActiveRun {
+  std::unique_ptr<tbb::global_control> thread_limit;
+  std::unique_ptr<Simulation> sim;
+  std::unique_ptr<RunWriter> writer;
+  int threads = 1;
 };
+
+/// Sets `lamina run` up: loads and validates the scene (with the request's overrides), builds
+/// the simulation, opens the folder and writes frame 0. Throws as run_scene does.
+ActiveRun start_run(const RunRequest& request);
+/// The same for a scene already resolved (request.scene_path is only recorded; its
+/// overrides, frames, seed and checkpoint_every are not applied again).
+ActiveRun start_run(Scene scene, const RunRequest& request);
+
+/// Advances `run` to its scene's frame count, writing every frame, and writes its summary.
+/// A simulation failure is summarised and returned with exit code 1; once `interrupt` is set
+/// the run stops after the frame, with a checkpoint, and returns 130.
+RunOutcome drive_run(ActiveRun& run, ProgressMode progress, const std::atomic<bool>* interrupt);
 
 /// Loads, validates and runs the scene, writing every output file. Bad input throws
 /// Error (usage 2, scene 65, missing file 66, I/O 74) before anything is written; a failure
@@ -51,6 +73,10 @@ struct ResumeRequest {
   std::vector<std::string> argv;
   const std::atomic<bool>* interrupt = nullptr;
 };
+
+/// Sets `lamina resume` up: the run's simulation restored from its newest valid checkpoint,
+/// the folder cut back to it. Throws as resume_run does.
+ActiveRun reopen_run(const ResumeRequest& request);
 
 /// `lamina resume OUT`: continues from the newest valid checkpoint (torn or corrupt ones are
 /// skipped), drops stats and files of later frames, and runs to the frame count. Refuses a

@@ -126,6 +126,25 @@ void check_velocity_solve(const PcgResult& pcg, int frame, int substep, FrameSta
   ++stats.pcg_unconverged;
 }
 
+/// Keyframes set between frames: finite, times from 0 and strictly increasing, as the scene
+/// file requires (scene_checks).
+void check_keyframes(const std::vector<Keyframe>& keys, const std::string& where) {
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const Keyframe& key = keys[k];
+    const std::string which = where + ", keyframe " + std::to_string(k);
+    if (!std::isfinite(key.t) || key.t < 0)
+      throw Error(ErrorKind::Usage, which,
+                  "time " + std::to_string(key.t) + ", expected a finite time ≥ 0");
+    if (k > 0 && !(key.t > keys[k - 1].t))
+      throw Error(ErrorKind::Usage, which,
+                  "time " + std::to_string(key.t) + " after " + std::to_string(keys[k - 1].t) +
+                      ", expected keyframe times strictly increasing");
+    if (!key.translate.allFinite() || !key.rotate_deg.allFinite() ||
+        (key.pivot && !key.pivot->allFinite()))
+      throw Error(ErrorKind::Usage, which, "a value is not finite");
+  }
+}
+
 }  // namespace
 
 std::string scene_fingerprint(const Scene& scene) {
@@ -190,6 +209,12 @@ void Simulation::restore(const CheckpointData& c) {
 }
 
 CheckpointData Simulation::checkpoint(const std::string& scene_hash) const {
+  if (frame_open_)
+    throw Error(ErrorKind::Usage, "checkpoint",
+                "frame " + std::to_string(frame_ + 1) + " is under way (" +
+                    std::to_string(frame_substep_) + " of " +
+                    std::to_string(scene_.time.substeps) +
+                    " substeps); a checkpoint is taken between frames");
   CheckpointData c;
   c.lamina_version = version();
   c.scene_hash = scene_hash;
@@ -248,36 +273,57 @@ void Simulation::check_finite(const char* stage) const {
 }
 
 FrameStats Simulation::advance_frame() {
-  const auto t_frame = Clock::now();
-  FrameStats stats;
-  stats.handle_forces.assign(handles().size(), Vec3::Zero());
-  const double dt = scene_.time.dt();
-  // RE_MESH (Algorithm 1): refine where cracks may start or grow.
-  auto t_stage = Clock::now();
-  if (scene_.mesh.adaptive && scene_.mesh.remesh && scene_.fracture.enabled) remesh_step(stats);
-  stats.remesh_ms = ms_since(t_stage);
-  // The frame's substeps of dynamics, each followed by Algorithm 1's cut loop under
+  // A frame begun substep by substep (advance_substep) is finished.
+  std::optional<FrameStats> stats;
+  while (!stats) stats = advance_substep();
+  return std::move(*stats);
+}
+
+std::optional<FrameStats> Simulation::advance_substep() {
+  if (!frame_open_) start_frame();
+  // One of the frame's substeps of dynamics, followed by Algorithm 1's cut loop under
   // fracture.cut_every "substep", so the frame rate is only an output rate.
-  const bool tear = scene_.fracture.enabled;
-  const bool every_substep = scene_.fracture.cut_every == FractureOptions::CutEvery::Substep;
-  for (int k = 0; k < scene_.time.substeps; ++k) {
-    const double t0 = (frame_ * scene_.time.substeps + k) * dt;
-    t_stage = Clock::now();
-    substep(t0, dt, stats);
-    stats.dynamics_ms += ms_since(t_stage);
-    t_stage = Clock::now();
-    if (tear && every_substep) fracture_step(t0 + dt, stats);
-    stats.fracture_ms += ms_since(t_stage);
-  }
+  const double dt = scene_.time.dt();
+  const double t0 = (frame_ * scene_.time.substeps + frame_substep_) * dt;
+  auto t_stage = Clock::now();
+  substep(t0, dt, frame_stats_);
+  frame_stats_.dynamics_ms += ms_since(t_stage);
+  t_stage = Clock::now();
+  if (scene_.fracture.enabled && scene_.fracture.cut_every == FractureOptions::CutEvery::Substep)
+    fracture_step(t0 + dt, frame_stats_);
+  frame_stats_.fracture_ms += ms_since(t_stage);
+  ++frame_substep_;
+  if (frame_substep_ < scene_.time.substeps) return std::nullopt;
+  return finish_frame();
+}
+
+void Simulation::start_frame() {
+  frame_clock_ = Clock::now();
+  frame_stats_ = FrameStats();
+  frame_stats_.handle_forces.assign(handles().size(), Vec3::Zero());
+  frame_open_ = true;
+  frame_substep_ = 0;
+  // RE_MESH (Algorithm 1): refine where cracks may start or grow.
+  const auto t_stage = Clock::now();
+  if (scene_.mesh.adaptive && scene_.mesh.remesh && scene_.fracture.enabled)
+    remesh_step(frame_stats_);
+  frame_stats_.remesh_ms = ms_since(t_stage);
+}
+
+FrameStats Simulation::finish_frame() {
+  FrameStats stats = std::move(frame_stats_);
+  frame_open_ = false;
+  frame_substep_ = 0;
   ++frame_;
   time_ = frame_ / scene_.time.fps;
-  // Or once after the frame (the paper), with stress relaxation after every cut.
-  t_stage = Clock::now();
-  if (tear && !every_substep) fracture_step(time_, stats);
+  // Or the cut loop once after the frame (the paper), with stress relaxation after every cut.
+  const auto t_stage = Clock::now();
+  if (scene_.fracture.enabled && scene_.fracture.cut_every == FractureOptions::CutEvery::Frame)
+    fracture_step(time_, stats);
   stats.fracture_ms += ms_since(t_stage);
   stats.after_cuts_ms = std::max(0.0, stats.fracture_ms - stats.cut_loop_ms);
   measure_into(stats);
-  stats.wall_ms = ms_since(t_frame);
+  stats.wall_ms = ms_since(frame_clock_);
   return stats;
 }
 
@@ -476,6 +522,30 @@ LayerFrame Simulation::layer_frame(int layer) const {
   fr.faces = sheet_.layers[static_cast<std::size_t>(layer)].corner_node;
   fr.stress = layer_stress(model, sheet_.state.x, layer);
   return fr;
+}
+
+void Simulation::set_handle_keyframes(int handle, std::vector<Keyframe> keyframes) {
+  const std::string where = "handle " + std::to_string(handle);
+  if (handle < 0 || handle >= static_cast<int>(scene_.handles.size()))
+    throw Error(ErrorKind::Usage, where,
+                "no such handle; the scene has " + std::to_string(scene_.handles.size()));
+  check_keyframes(keyframes, where);
+  scene_.handles[static_cast<std::size_t>(handle)].keyframes = std::move(keyframes);
+  ++scene_revision_;
+}
+
+void Simulation::set_obstacle_keyframes(int obstacle, std::vector<Keyframe> keyframes) {
+  const std::string where = "obstacle " + std::to_string(obstacle);
+  if (obstacle < 0 || obstacle >= static_cast<int>(scene_.obstacles.size()))
+    throw Error(ErrorKind::Usage, where,
+                "no such obstacle; the scene has " + std::to_string(scene_.obstacles.size()));
+  Obstacle& spec = scene_.obstacles[static_cast<std::size_t>(obstacle)];
+  if (spec.dynamic)
+    throw Error(ErrorKind::Usage, where,
+                "is dynamic (gravity and the sheet move it), expected a kinematic obstacle");
+  check_keyframes(keyframes, where);
+  spec.keyframes = std::move(keyframes);
+  ++scene_revision_;
 }
 
 }  // namespace lamina

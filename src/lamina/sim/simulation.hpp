@@ -4,7 +4,9 @@
 /// and the obstacles, and composes the steps that live in their modules: RE_MESH
 /// (remesh/remesh_step.hpp), the substeps' dynamics (physics/), the cut loop
 /// (fracture/cut_loop.hpp). Every option comes from the resolved Scene it was built with.
+#include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,6 +46,25 @@ class Simulation {
   /// finite or the solver breaks down.
   FrameStats advance_frame();
 
+  /// Simulates one substep of Δt: the first of a frame starts it (RE_MESH), the last finishes
+  /// it (the cut loop, the frame's stats), which it then returns; advance_frame is the same
+  /// steps in a row, so a frame simulated substep by substep gives the same bits. Throws as
+  /// advance_frame does.
+  std::optional<FrameStats> advance_substep();
+  /// Substeps of the current frame simulated so far: 0 between frames.
+  int substeps_into_frame() const { return frame_open_ ? frame_substep_ : 0; }
+
+  /// Replaces the keyframes of handle `handle` (interactive control between frames; the next
+  /// substep's targets follow them). The scene keeps them, so checkpoints and the resolved
+  /// scene record the motion. Throws Error(Usage) for an index out of range or keyframe times
+  /// that do not increase.
+  void set_handle_keyframes(int handle, std::vector<Keyframe> keyframes);
+  /// The same for a kinematic obstacle; a dynamic one (moved by the sheet and gravity) is
+  /// refused with Error(Usage).
+  void set_obstacle_keyframes(int obstacle, std::vector<Keyframe> keyframes);
+  /// How many times the scene's keyframes were set since the simulation was built.
+  int scene_revision() const { return scene_revision_; }
+
   /// Stats of the current state (without timings), as advance_frame reports them.
   FrameStats measure() const;
 
@@ -65,6 +86,10 @@ class Simulation {
  private:
   Simulation(Scene scene, const CheckpointData* from);
   void restore(const CheckpointData& c);
+  /// A frame's start: its stats opened, RE_MESH.
+  void start_frame();
+  /// A frame's end after its substeps: the clock, the cut loop, the measured stats.
+  FrameStats finish_frame();
   /// The solve structures (integrator, limiter) for the current model.
   void rebuild_solvers();
   /// The sheet as contact with the bodies sees it.
@@ -100,6 +125,12 @@ class Simulation {
   int frame_ = 0;
   double time_ = 0.0;
   int substep_count_ = 0;
+  int scene_revision_ = 0;
+  // The frame under way between start_frame and finish_frame.
+  bool frame_open_ = false;
+  int frame_substep_ = 0;
+  FrameStats frame_stats_;
+  std::chrono::steady_clock::time_point frame_clock_;
 };
 
 /// Fingerprint of a resolved scene for checkpoints and manifests: its JSON without
