@@ -12,6 +12,12 @@ endif()
 option(LAMINA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LAMINA_TESTS "Build the test suite" ON)
 option(LAMINA_BENCH "Build the benchmarks" ON)
+# The Python module (python/) is a shared library that links the static modules, so they are
+# compiled position-independent when it is built. It is not built under the sanitizers: a
+# module built with AddressSanitizer cannot load into a Python that was not.
+include(CMakeDependentOption)
+cmake_dependent_option(LAMINA_PYTHON "Build the Python module and its tests" ON
+                       "NOT LAMINA_SANITIZE" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.11 REQUIRED)
@@ -22,6 +28,17 @@ find_package(TBB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(CGAL REQUIRED)
+if(LAMINA_PYTHON)
+  # Debian's numpy, pytest and pybind11 are for /usr/bin/python3: that interpreter is used
+  # unless Python3_EXECUTABLE names another (a python3 earlier on PATH may lack them).
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+  endif()
+  find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.10 CONFIG REQUIRED)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 add_compile_options(-Wall -Wextra)
 if(LAMINA_SANITIZE)
@@ -89,6 +106,11 @@ target_link_libraries(lamina INTERFACE lamina_sim lamina_render lamina_sweep)
 add_executable(lamina_cli app/lamina.cpp)
 set_target_properties(lamina_cli PROPERTIES OUTPUT_NAME lamina)
 target_link_libraries(lamina_cli PRIVATE lamina CLI11::CLI11 spdlog::spdlog)
+
+install(TARGETS lamina_cli RUNTIME DESTINATION bin)
+if(LAMINA_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(LAMINA_TESTS)
   enable_testing()

@@ -117,6 +117,27 @@ if(LAMINA_SANITIZE)
     PASS_REGULAR_EXPRESSION "^survived")
 endif()
 
+# The Python module's tests and the sweeps' (pytest, tests/python/test_*.py, one ctest entry
+# a file), with the interpreter the module is built for and the module from this build. The
+# sanitizer build has no module (CMakeLists.txt) and so none of these.
+if(LAMINA_PYTHON)
+  file(GLOB lamina_python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(file ${lamina_python_tests})
+    get_filename_component(stem ${file} NAME_WE)
+    string(REGEX REPLACE "^test_" "" name ${stem})
+    add_test(NAME python.${name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${file})
+    set_tests_properties(python.${name} PROPERTIES LABELS fast TIMEOUT 300 ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;LAMINA_BINARY=$<TARGET_FILE:lamina_cli>;LAMINA_SOURCE_DIR=${CMAKE_SOURCE_DIR};LAMINA_TEST_TMP=${CMAKE_BINARY_DIR}/test-tmp/python;LAMINA_BUILD_DIR=${CMAKE_BINARY_DIR};LAMINA_PYTHON_INSTALL_DIR=${LAMINA_PYTHON_INSTALL_DIR}")
+  endforeach()
+  # The example of docs/python.md runs as it is shown.
+  add_test(NAME python.example_steer_and_tear
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/examples/steer_and_tear.py
+                   ${CMAKE_BINARY_DIR}/test-tmp/python/example)
+  set_tests_properties(python.example_steer_and_tear PROPERTIES LABELS fast TIMEOUT 120
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+endif()
+
 # The Blender import script, run inside Blender on a two-layer run (scripts/install-deps
 # installs Blender; a missing one fails the test rather than skipping it).
 find_program(LAMINA_BLENDER blender)

@@ -244,7 +244,7 @@ ActiveRun start_run(Scene scene, const RunRequest& req) {
   folder.argv = req.argv;
   folder.threads = run.threads;
   folder.verbosity = req.verbosity;
-  run.sim = std::make_unique<Simulation>(std::move(scene));
+  run.sim = std::make_shared<Simulation>(std::move(scene));
   run.writer = RunWriter::start(*run.sim, folder);
   return run;
 }
@@ -339,7 +339,7 @@ ActiveRun reopen_run(const ResumeRequest& req) {
       folder.write_layer_texture(static_cast<int>(l), *textures[l]);
     }
   const std::string resolved_text = scene_to_json(scene).dump(2) + "\n";
-  run.sim = std::make_unique<Simulation>(std::move(scene), ckpt);
+  run.sim = std::make_shared<Simulation>(std::move(scene), ckpt);
   const Scene& resumed = run.sim->scene();
   truncate_after(folder, ckpt.frame, manifest);
   manifest["frames_planned"] = resumed.time.frames;

@@ -41,7 +41,7 @@ struct RunRequest {
 /// drive one to its frame count; the Python module advances one frame by frame.
 struct ActiveRun {
   std::unique_ptr<tbb::global_control> thread_limit;
-  std::unique_ptr<Simulation> sim;
+  std::shared_ptr<Simulation> sim;
   std::unique_ptr<RunWriter> writer;
   int threads = 1;
 };
