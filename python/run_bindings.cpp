@@ -177,9 +177,7 @@ py::dict advance_many(PyRun& r, std::optional<int> frames) {
   return outcome_dict(r.outcome);
 }
 
-}  // namespace
-
-void bind_run(py::module_& m) {
+void bind_run_class(py::module_& m) {
   py::class_<PyRun> cls(m, "Run", R"doc(
 A run folder written as `lamina run` writes it (DESIGN §6.3: manifest, resolved scene,
 frames, stats, checkpoints, log, summary), byte for byte the same but for timings and the
@@ -235,7 +233,12 @@ the end of a `with` block), which leaves a checkpoint to resume from.
     if (!r.closed) r.stop("stopped from Python");
     return false;
   });
+}
 
+}  // namespace
+
+void bind_run(py::module_& m) {
+  bind_run_class(m);
   m.def(
       "resume",
       [](py::handle out, std::optional<int> frames, int threads, bool quiet) {

@@ -184,7 +184,7 @@ MeshSnapshot mesh_snapshot(const Simulation& sim) {
 
 std::string checkpoint_where(const std::string& path) { return "checkpoint " + path; }
 
-void bind_snapshots(py::module_& m) {
+void bind_layer_frame(py::module_& m) {
   py::class_<LayerSnapshot>(m, "LayerFrame", R"doc(
 One layer at one frame: a vertex per node, as frames/layer<L>_<FFFFF>.ply holds it. The
 arrays are read-only views of one copy taken from the simulation: they stay valid and
@@ -214,6 +214,9 @@ unchanged however the simulation goes on.
                std::to_string(s.data.faces.rows()) + " faces>";
       });
 
+}
+
+void bind_material_mesh(py::module_& m) {
   py::class_<MeshSnapshot>(m, "MaterialMesh", R"doc(
 The material mesh every layer shares, with its constrained edges (boundary, notches and
 cracks) and the layers each edge is cut in. Read-only views of one copy, like LayerFrame's.
@@ -243,6 +246,10 @@ cracks) and the layers each edge is cut in. Read-only views of one copy, like La
                std::to_string(s.mesh.num_faces()) + " faces, " + std::to_string(s.kinds.size()) +
                " constrained edges>";
       });
+}
+
+/// The readers of a run folder's PLY files, and the kinds of constrained edges.
+void bind_readers(py::module_& m) {
   m.def(
       "read_layer_frame",
       [](const std::filesystem::path& path) {
@@ -271,19 +278,10 @@ cracks) and the layers each edge is cut in. Read-only views of one copy, like La
   m.attr("EDGE_PRECUT") = static_cast<int>(EdgeKind::PreCut);
 }
 
-}  // namespace
+using SimulationClass = py::class_<SharedSimulation, SimulationPtr>;
 
-void bind_simulation(py::module_& m) {
-  bind_snapshots(m);
-  py::class_<SharedSimulation, SimulationPtr> cls(m, "Simulation", R"doc(
-The simulation of one scene (the paper's Algorithm 1), advanced a frame or a substep at a
-time. It writes no files: lamina.Run does, as `lamina run` would.
-
-    Simulation(scene, set=(), threads=0)
-
-`scene` is a lamina.Scene, a path to a scene file or a dict; `threads` caps the worker
-threads while it advances (0: all cores; results do not depend on it).
-)doc");
+/// Making a simulation (from a scene or a checkpoint), and what it reports.
+void bind_lifecycle(SimulationClass& cls) {
   cls.def(py::init([](py::handle scene, const std::vector<std::string>& set, int threads) {
             Scene resolved = scene_from(scene, set);
             auto shared = std::make_shared<SharedSimulation>();
@@ -336,6 +334,10 @@ threads while it advances (0: all cores; results do not depend on it).
   cls.def_property_readonly("num_obstacles", [](SharedSimulation& s) {
     return static_cast<int>(s.sim->obstacles().size());
   });
+}
+
+/// Advancing a frame or a substep, and the stats of the state.
+void bind_advance(SimulationClass& cls) {
   cls.def(
       "advance_frame",
       [](SharedSimulation& s) {
@@ -371,6 +373,10 @@ threads while it advances (0: all cores; results do not depend on it).
         return stats_dict(s.sim->measure());
       },
       "the current state's stats (counts, energies, stretch, obstacles), without timings");
+}
+
+/// The state as numpy arrays, and what the handles and obstacles hold and do.
+void bind_state(SimulationClass& cls) {
   cls.def(
       "layer",
       [](SharedSimulation& s, int layer) {
@@ -406,6 +412,10 @@ threads while it advances (0: all cores; results do not depend on it).
       py::arg("obstacle"),
       "obstacle K now: dynamic or not, its reference point's position and velocity, its "
       "rotation and keyframes");
+}
+
+/// Steering: new keyframes for handles and kinematic obstacles between frames.
+void bind_steering(SimulationClass& cls) {
   cls.def(
       "set_handle_keyframes",
       [](SharedSimulation& s, int h, py::handle keys) {
@@ -461,6 +471,10 @@ scene.resolved.json records.
       py::arg("obstacle"), py::arg("translate") = py::none(), py::arg("rotate_deg") = py::none(),
       py::arg("pivot") = py::none(), py::arg("at") = py::none(),
       "steer_handle for a kinematic obstacle (its pose relative to t = 0)");
+}
+
+/// Checkpoints of the simulation as it stands.
+void bind_checkpoint(SimulationClass& cls) {
   cls.def(
       "checkpoint",
       [](SharedSimulation& s, const std::filesystem::path& path) {
@@ -475,6 +489,28 @@ scene.resolved.json records.
     return "<lamina.Simulation '" + s.sim->scene().name + "' at frame " +
            std::to_string(s.sim->frame()) + ">";
   });
+}
+
+}  // namespace
+
+void bind_simulation(py::module_& m) {
+  bind_layer_frame(m);
+  bind_material_mesh(m);
+  bind_readers(m);
+  SimulationClass cls(m, "Simulation", R"doc(
+The simulation of one scene (the paper's Algorithm 1), advanced a frame or a substep at a
+time. It writes no files: lamina.Run does, as `lamina run` would.
+
+    Simulation(scene, set=(), threads=0)
+
+`scene` is a lamina.Scene, a path to a scene file or a dict; `threads` caps the worker
+threads while it advances (0: all cores; results do not depend on it).
+)doc");
+  bind_lifecycle(cls);
+  bind_advance(cls);
+  bind_state(cls);
+  bind_steering(cls);
+  bind_checkpoint(cls);
 }
 
 }  // namespace lamina::python

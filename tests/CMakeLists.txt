@@ -76,6 +76,7 @@ lamina_test_dir(sim lamina_sim)
 lamina_test_dir(io lamina_io lamina_sim)
 lamina_test_dir(render lamina_render lamina_sim)
 lamina_test_dir(app lamina_sim)
+lamina_test_dir(sweep lamina_sweep)
 
 # Tests that run the command line need the binary built first.
 foreach(t test_app test_app_slow test_render test_io)
