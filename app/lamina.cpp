@@ -247,9 +247,10 @@ struct SweepCommand {
 
 /// Declares `lamina sweep SCENE --vary ... -o DIR` and `lamina sweep collect DIR`.
 void add_sweep_command(CLI::App& app, SweepCommand& command) {
-  auto* sweep = command.subcommand = app.add_subcommand(
-      "sweep", "write a sweep folder: a scene per combination of values, a job list, and "
-               "launchers for GNU parallel and Slurm");
+  auto* sweep = command.subcommand =
+      app.add_subcommand("sweep",
+                         "write a sweep folder: a scene per combination of values, a job list, and "
+                         "launchers for GNU parallel and Slurm");
   sweep->add_option("scene", command.scene_path, "scene file (JSON)");
   sweep->add_option("--vary", command.vary,
                     "a scene field and its values: PATH=V1,V2,... (repeatable)");

@@ -36,10 +36,12 @@ with lamina.Run(scene, out, force=True, quiet=True) as run:
     for frame in range(scene.frames):
         sim.steer_handle(0, translate=[-0.002 * (frame + 1), 0, 0])
         stats = run.advance_frame()
-        for cut in stats["cut_log"]:
-            u, v = cut["point"]
-            print(f"frame {stats['frame']}: crack at ({u:.3f}, {v:.3f}) m, "
-                  f"{cut['ratio']:.2f} × its threshold")
+        cracks = stats["cut_log"]
+        if cracks:
+            u, v = cracks[0]["point"]
+            print(f"frame {stats['frame']}: {len(cracks)} crack(s), the first at "
+                  f"({u:.3f}, {v:.3f}) m at {cracks[0]['ratio']:.2f} × its threshold; "
+                  f"{stats['fragments'][0]} piece(s)")
 
 # %% The state as numpy arrays: the layer's nodes and faces, the material mesh's cracks.
 layer = sim.layer(0)

@@ -65,10 +65,10 @@ py::array matrix_view(const Matrix& m, py::handle owner) {
   using Scalar = typename Matrix::Scalar;
   const auto rows = static_cast<py::ssize_t>(m.rows()), cols = static_cast<py::ssize_t>(m.cols());
   if (rows == 0) return py::array_t<Scalar>({rows, cols});
-  py::array_t<Scalar> a({rows, cols},
-                        {static_cast<py::ssize_t>(sizeof(Scalar)) * cols,
-                         static_cast<py::ssize_t>(sizeof(Scalar))},
-                        m.data(), owner);
+  py::array_t<Scalar> a(
+      {rows, cols},
+      {static_cast<py::ssize_t>(sizeof(Scalar)) * cols, static_cast<py::ssize_t>(sizeof(Scalar))},
+      m.data(), owner);
   a.attr("flags").attr("writeable") = false;
   return a;
 }

@@ -134,7 +134,8 @@ Vec3 vec3_from(py::handle value, const std::string& name) {
                           "), expected shape (3,)");
   }
   const Vec3 v(a.at(0), a.at(1), a.at(2));
-  if (!v.allFinite()) usage_error(name, "got a value that is not finite, expected 3 finite numbers");
+  if (!v.allFinite())
+    usage_error(name, "got a value that is not finite, expected 3 finite numbers");
   return v;
 }
 

@@ -63,8 +63,7 @@ const ErrorClass& class_of(ErrorKind kind) {
 void raise(const Error& e, const std::string& source) {
   const ErrorClass& info = class_of(e.kind());
   PyObject* type = classes().at(e.kind());
-  py::object exc = py::reinterpret_steal<py::object>(
-      PyObject_CallFunction(type, "s", e.what()));
+  py::object exc = py::reinterpret_steal<py::object>(PyObject_CallFunction(type, "s", e.what()));
   if (!exc) return;  // the call set a Python error of its own
   const ErrorPlace place = error_place(e.where(), source);
   exc.attr("kind") = info.kind_name;
@@ -103,7 +102,8 @@ ErrorPlace error_place(const std::string& where, const std::string& source) {
     return place;
   place.line = std::stoi(line);
   place.column = std::stoi(column);
-  if (b != std::string::npos && rest.compare(b + 1, 1, "/") == 0) place.pointer = rest.substr(b + 1);
+  if (b != std::string::npos && rest.compare(b + 1, 1, "/") == 0)
+    place.pointer = rest.substr(b + 1);
   return place;
 }
 

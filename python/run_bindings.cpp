@@ -194,12 +194,14 @@ the end of a `with` block), which leaves a checkpoint to resume from.
           py::arg("set") = std::vector<std::string>(), py::arg("frames") = py::none(),
           py::arg("seed") = py::none(), py::arg("checkpoint_every") = py::none(),
           py::arg("threads") = 0, py::arg("quiet") = false);
-  cls.def_property_readonly("simulation", [](PyRun& r) { return r.shared; },
-                            "the run's Simulation: read it, steer it, advance substeps");
+  cls.def_property_readonly(
+      "simulation", [](PyRun& r) { return r.shared; },
+      "the run's Simulation: read it, steer it, advance substeps");
   cls.def_property_readonly("out", [](PyRun& r) { return r.run.writer->root().string(); });
   cls.def_property_readonly("closed", [](PyRun& r) { return r.closed; });
-  cls.def_property_readonly("outcome", [](PyRun& r) { return outcome_dict(r.outcome); },
-                            "exit_code (as lamina run's), frames_done, out, reason");
+  cls.def_property_readonly(
+      "outcome", [](PyRun& r) { return outcome_dict(r.outcome); },
+      "exit_code (as lamina run's), frames_done, out, reason");
   cls.def(
       "advance_frame",
       [](PyRun& r) {

@@ -46,9 +46,9 @@ Scene scene_from(py::handle source, const std::vector<std::string>& overrides,
       rethrow_with_source(e, path);
     }
   }
-  usage_error("scene", "got a " +
-                           py::str(py::type::handle_of(source).attr("__name__")).cast<std::string>() +
-                           ", expected a lamina.Scene, a path to a scene file or a dict");
+  usage_error("scene",
+              "got a " + py::str(py::type::handle_of(source).attr("__name__")).cast<std::string>() +
+                  ", expected a lamina.Scene, a path to a scene file or a dict");
 }
 
 void bind_scene(py::module_& m) {
@@ -68,29 +68,34 @@ raises lamina.SceneError with the JSON pointer of the field in `pointer`.
            py::arg("directory") = py::none())
       .def_property_readonly("name", [](const Scene& s) { return s.name; })
       .def_property_readonly("seed", [](const Scene& s) { return s.seed; })
-      .def_property_readonly("directory", [](const Scene& s) { return s.directory; },
-                             "the folder relative paths resolve against")
+      .def_property_readonly(
+          "directory", [](const Scene& s) { return s.directory; },
+          "the folder relative paths resolve against")
       .def_property_readonly("frames", [](const Scene& s) { return s.time.frames; })
       .def_property_readonly("fps", [](const Scene& s) { return s.time.fps; })
       .def_property_readonly("substeps", [](const Scene& s) { return s.time.substeps; })
-      .def_property_readonly("dt", [](const Scene& s) { return s.time.dt(); }, "substep, s")
+      .def_property_readonly(
+          "dt", [](const Scene& s) { return s.time.dt(); }, "substep, s")
       .def_property_readonly("num_layers",
                              [](const Scene& s) { return static_cast<int>(s.sheet.layers.size()); })
       .def_property_readonly("num_handles",
                              [](const Scene& s) { return static_cast<int>(s.handles.size()); })
       .def_property_readonly("num_obstacles",
                              [](const Scene& s) { return static_cast<int>(s.obstacles.size()); })
-      .def("to_dict", [](const Scene& s) { return to_python(scene_to_json(s)); },
-           "the resolved scene in the file format, every default written out")
-      .def("to_json", [](const Scene& s, int indent) { return scene_to_json(s).dump(indent); },
-           py::arg("indent") = 2, "the resolved scene as scene.resolved.json holds it")
+      .def(
+          "to_dict", [](const Scene& s) { return to_python(scene_to_json(s)); },
+          "the resolved scene in the file format, every default written out")
+      .def(
+          "to_json", [](const Scene& s, int indent) { return scene_to_json(s).dump(indent); },
+          py::arg("indent") = 2, "the resolved scene as scene.resolved.json holds it")
       .def("__repr__", [](const Scene& s) {
         return "<lamina.Scene '" + s.name + "': " + std::to_string(s.time.frames) + " frames, " +
                std::to_string(s.sheet.layers.size()) + " layer(s)>";
       });
 
-  m.def("schema", [] { return to_python(scene_schema()); },
-        "the scene reference (lamina schema) as a dict");
+  m.def(
+      "schema", [] { return to_python(scene_schema()); },
+      "the scene reference (lamina schema) as a dict");
 }
 
 }  // namespace lamina::python

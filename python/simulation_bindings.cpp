@@ -194,26 +194,40 @@ unchanged however the simulation goes on.
       .def_readonly("frame", &LayerSnapshot::frame)
       .def_readonly("time", &LayerSnapshot::time)
       .def_property_readonly(
-          "positions", [](py::object self) { return matrix_view(self.cast<const LayerSnapshot&>().data.x, self); },
+          "positions",
+          [](py::object self) {
+            return matrix_view(self.cast<const LayerSnapshot&>().data.x, self);
+          },
           "|N|×3 world positions, m (float64)")
       .def_property_readonly(
-          "velocities", [](py::object self) { return matrix_view(self.cast<const LayerSnapshot&>().data.v, self); },
+          "velocities",
+          [](py::object self) {
+            return matrix_view(self.cast<const LayerSnapshot&>().data.v, self);
+          },
           "|N|×3 velocities, m/s")
       .def_property_readonly(
-          "uv", [](py::object self) { return matrix_view(self.cast<const LayerSnapshot&>().data.uv, self); },
+          "uv",
+          [](py::object self) {
+            return matrix_view(self.cast<const LayerSnapshot&>().data.uv, self);
+          },
           "|N|×2 material coordinates, m")
       .def_property_readonly(
-          "faces", [](py::object self) { return matrix_view(self.cast<const LayerSnapshot&>().data.faces, self); },
+          "faces",
+          [](py::object self) {
+            return matrix_view(self.cast<const LayerSnapshot&>().data.faces, self);
+          },
           "|F|×3 node indices (int32), counter-clockwise in material space")
       .def_property_readonly(
-          "stress", [](py::object self) { return matrix_view(self.cast<const LayerSnapshot&>().data.stress, self); },
+          "stress",
+          [](py::object self) {
+            return matrix_view(self.cast<const LayerSnapshot&>().data.stress, self);
+          },
           "|F|×3 material-frame stress (σ_uu, σ_vv, σ_uv), Pa")
       .def("__repr__", [](const LayerSnapshot& s) {
         return "<lamina.LayerFrame layer " + std::to_string(s.layer) + ", frame " +
                std::to_string(s.frame) + ": " + std::to_string(s.data.x.rows()) + " nodes, " +
                std::to_string(s.data.faces.rows()) + " faces>";
       });
-
 }
 
 void bind_material_mesh(py::module_& m) {
@@ -223,22 +237,36 @@ cracks) and the layers each edge is cut in. Read-only views of one copy, like La
 )doc")
       .def_readonly("frame", &MeshSnapshot::frame)
       .def_property_readonly(
-          "vertices", [](py::object self) { return matrix_view(self.cast<const MeshSnapshot&>().mesh.X, self); },
+          "vertices",
+          [](py::object self) {
+            return matrix_view(self.cast<const MeshSnapshot&>().mesh.X, self);
+          },
           "|V|×2 material coordinates, m")
       .def_property_readonly(
-          "faces", [](py::object self) { return matrix_view(self.cast<const MeshSnapshot&>().mesh.F, self); },
+          "faces",
+          [](py::object self) {
+            return matrix_view(self.cast<const MeshSnapshot&>().mesh.F, self);
+          },
           "|F|×3 vertex indices, counter-clockwise")
       .def_property_readonly(
-          "vertex_ids", [](py::object self) { return vector_view(self.cast<const MeshSnapshot&>().mesh.vertex_id, self); },
+          "vertex_ids",
+          [](py::object self) {
+            return vector_view(self.cast<const MeshSnapshot&>().mesh.vertex_id, self);
+          },
           "|V| stable ids (int64), kept across remeshing and cuts")
       .def_property_readonly(
-          "edges", [](py::object self) { return matrix_view(self.cast<const MeshSnapshot&>().edges, self); },
+          "edges",
+          [](py::object self) { return matrix_view(self.cast<const MeshSnapshot&>().edges, self); },
           "|E|×2 vertex indices of the constrained edges")
       .def_property_readonly(
-          "edge_layers", [](py::object self) { return vector_view(self.cast<const MeshSnapshot&>().layer_masks, self); },
+          "edge_layers",
+          [](py::object self) {
+            return vector_view(self.cast<const MeshSnapshot&>().layer_masks, self);
+          },
           "|E| masks (uint32): bit L set where the edge is cut in layer L")
       .def_property_readonly(
-          "edge_kinds", [](py::object self) { return vector_view(self.cast<const MeshSnapshot&>().kinds, self); },
+          "edge_kinds",
+          [](py::object self) { return vector_view(self.cast<const MeshSnapshot&>().kinds, self); },
           "|E| kinds (uint8): EDGE_BOUNDARY, EDGE_CUT (a crack) or EDGE_PRECUT (a notch)")
       .def("__repr__", [](const MeshSnapshot& s) {
         return "<lamina.MaterialMesh frame " + std::to_string(s.frame) + ": " +
@@ -300,7 +328,7 @@ void bind_lifecycle(SimulationClass& cls) {
         const std::string hash = scene_fingerprint(resolved);
         if (c.scene_hash != hash)
           usage_error(checkpoint_where(path.string()), "is of another scene (hash " + c.scene_hash +
-                                                  ", this scene's is " + hash + ")");
+                                                           ", this scene's is " + hash + ")");
         auto shared = std::make_shared<SharedSimulation>();
         shared->threads = threads;
         const auto limit = thread_limit(threads);
@@ -311,10 +339,12 @@ void bind_lifecycle(SimulationClass& cls) {
       py::arg("scene"), py::arg("path"), py::arg("threads") = 0,
       "the simulation a checkpoint file (Simulation.checkpoint, checkpoints/*.ckpt) holds, "
       "for the scene it was taken of (Simulation.scene then)");
-  cls.def_property_readonly("frame", [](SharedSimulation& s) { return s.sim->frame(); },
-                            "frames simulated (0: the initial state)");
-  cls.def_property_readonly("time", [](SharedSimulation& s) { return s.sim->time(); },
-                            "simulated time at the end of the last frame, s");
+  cls.def_property_readonly(
+      "frame", [](SharedSimulation& s) { return s.sim->frame(); },
+      "frames simulated (0: the initial state)");
+  cls.def_property_readonly(
+      "time", [](SharedSimulation& s) { return s.sim->time(); },
+      "simulated time at the end of the last frame, s");
   cls.def_property_readonly(
       "substep", [](SharedSimulation& s) { return s.sim->substeps_into_frame(); },
       "substeps of the frame under way (0 between frames)");
@@ -325,12 +355,10 @@ void bind_lifecycle(SimulationClass& cls) {
         return s.sim->scene();
       },
       "the scene as it stands, with the keyframes steering gave it (a copy)");
-  cls.def_property_readonly("num_layers", [](SharedSimulation& s) {
-    return static_cast<int>(s.sim->layers().size());
-  });
-  cls.def_property_readonly("num_handles", [](SharedSimulation& s) {
-    return static_cast<int>(s.sim->handles().size());
-  });
+  cls.def_property_readonly(
+      "num_layers", [](SharedSimulation& s) { return static_cast<int>(s.sim->layers().size()); });
+  cls.def_property_readonly(
+      "num_handles", [](SharedSimulation& s) { return static_cast<int>(s.sim->handles().size()); });
   cls.def_property_readonly("num_obstacles", [](SharedSimulation& s) {
     return static_cast<int>(s.sim->obstacles().size());
   });
@@ -435,8 +463,8 @@ void bind_steering(SimulationClass& cls) {
       "replaces kinematic obstacle K's keyframes (a dynamic one raises UsageError)");
   cls.def(
       "steer_handle",
-      [](SharedSimulation& s, int h, py::handle translate, py::handle rotate_deg,
-         py::handle pivot, py::handle at) {
+      [](SharedSimulation& s, int h, py::handle translate, py::handle rotate_deg, py::handle pivot,
+         py::handle at) {
         Busy busy(s);
         Simulation& sim = *s.sim;
         check_index(h, static_cast<int>(sim.handles().size()), "handle");
@@ -444,7 +472,8 @@ void bind_steering(SimulationClass& cls) {
         const auto& keys = sim.scene().handles[static_cast<std::size_t>(h)].keyframes;
         const Keyframe target =
             steer_target(sim, keys, default_pivot, translate, rotate_deg, pivot, at);
-        sim.set_handle_keyframes(h, steer_keyframes(keys, steering_now(sim), target, default_pivot));
+        sim.set_handle_keyframes(h,
+                                 steer_keyframes(keys, steering_now(sim), target, default_pivot));
       },
       py::arg("handle"), py::arg("translate") = py::none(), py::arg("rotate_deg") = py::none(),
       py::arg("pivot") = py::none(), py::arg("at") = py::none(), R"doc(
@@ -456,8 +485,8 @@ scene.resolved.json records.
 )doc");
   cls.def(
       "steer_obstacle",
-      [](SharedSimulation& s, int k, py::handle translate, py::handle rotate_deg,
-         py::handle pivot, py::handle at) {
+      [](SharedSimulation& s, int k, py::handle translate, py::handle rotate_deg, py::handle pivot,
+         py::handle at) {
         Busy busy(s);
         Simulation& sim = *s.sim;
         check_index(k, static_cast<int>(sim.obstacles().size()), "obstacle");

@@ -29,9 +29,9 @@ TEST(Sweep, WritesItsRunsAndCollectsWhatTheyLeft) {
   const fs::path dir = test::fresh_dir("sweep_cli") / "sweep";
   const std::string scene =
       (test::source_dir() / "tests" / "python" / "scenes" / "small_tear.json").string();
-  const auto made = test::run_command(test::lamina_binary() + " sweep " + scene +
-                                      " --vary materials.paper.toughness=10,60 --frames 2 -o " +
-                                      dir.string());
+  const auto made =
+      test::run_command(test::lamina_binary() + " sweep " + scene +
+                        " --vary materials.paper.toughness=10,60 --frames 2 -o " + dir.string());
   ASSERT_EQ(made.exit_code, 0) << made.err;
   const std::vector<std::string> jobs = lines_of(slurp(dir / "jobs.txt"));
   ASSERT_EQ(jobs.size(), 2u);

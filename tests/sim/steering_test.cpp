@@ -43,7 +43,8 @@ TEST(Steering, TheKeyframeAtATimeGivesThePoseThere) {
 TEST(Steering, KeyframesBeforeNowStayAndTheTargetEndsThem) {
   const std::vector<Keyframe> keys = {key(0.0, Vec3(0, 0, 0)), key(1.0, Vec3(2, 0, 0)),
                                       key(2.0, Vec3(0, 0, 0))};
-  const std::vector<Keyframe> out = steer_keyframes(keys, 0.5, key(0.75, Vec3(0, 3, 0)), Vec3::Zero());
+  const std::vector<Keyframe> out =
+      steer_keyframes(keys, 0.5, key(0.75, Vec3(0, 3, 0)), Vec3::Zero());
   ASSERT_EQ(out.size(), 3u);
   EXPECT_EQ(out[0].t, 0.0);
   EXPECT_EQ(out[1].t, 0.5);
@@ -93,7 +94,9 @@ TEST(Steering, BadIndicesAndKeyframesAreRefusedAndChangeNothing) {
   EXPECT_EQ(kind([&] { sim.set_handle_keyframes(3, {}); }), ErrorKind::Usage);
   EXPECT_EQ(kind([&] { sim.set_handle_keyframes(-1, {}); }), ErrorKind::Usage);
   EXPECT_EQ(kind([&] { sim.set_obstacle_keyframes(0, {}); }), ErrorKind::Usage);
-  EXPECT_EQ(kind([&] { sim.set_handle_keyframes(0, {key(0.2, Vec3::Zero()), key(0.1, Vec3::Zero())}); }),
+  EXPECT_EQ(kind([&] {
+              sim.set_handle_keyframes(0, {key(0.2, Vec3::Zero()), key(0.1, Vec3::Zero())});
+            }),
             ErrorKind::Usage);
   EXPECT_EQ(kind([&] { sim.set_handle_keyframes(0, {key(-1, Vec3::Zero())}); }), ErrorKind::Usage);
   Keyframe nan = key(0.1, Vec3(std::nan(""), 0, 0));

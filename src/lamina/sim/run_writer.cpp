@@ -49,9 +49,8 @@ nlohmann::ordered_json new_manifest(const Simulation& sim, const NewRunFolder& r
   manifest["lamina_version"] = version();
   manifest["git_hash"] = git_hash();
   manifest["argv"] = request.argv;
-  manifest["scene"] = request.scene_file.empty()
-                          ? std::string()
-                          : fs::absolute(request.scene_file).string();
+  manifest["scene"] =
+      request.scene_file.empty() ? std::string() : fs::absolute(request.scene_file).string();
   manifest["scene_name"] = scene.name;
   manifest["scene_hash"] = scene_hash;
   manifest["seed"] = scene.seed;
@@ -106,8 +105,7 @@ std::unique_ptr<RunWriter> RunWriter::start(const Simulation& sim, const NewRunF
 }
 
 std::unique_ptr<RunWriter> RunWriter::reopen(const Simulation& sim, const RunFolder& folder,
-                                             nlohmann::ordered_json manifest,
-                                             Verbosity verbosity) {
+                                             nlohmann::ordered_json manifest, Verbosity verbosity) {
   return std::unique_ptr<RunWriter>(
       new RunWriter(sim, folder, std::move(manifest), make_logger(folder, false, verbosity)));
 }

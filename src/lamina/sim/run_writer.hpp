@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/logger.h>
+#include <nlohmann/json.hpp>
 
 #include "lamina/io/image.hpp"
 #include "lamina/io/pvd_collection.hpp"
@@ -26,10 +26,10 @@ enum class Verbosity { Quiet, Normal, Verbose };
 /// A new run folder: where it goes and what its manifest records.
 struct NewRunFolder {
   std::filesystem::path out;
-  bool force = false;              ///< replace an existing run folder (RunFolder::create)
-  std::string scene_file;          ///< the manifest's "scene": the scene file, as given
-  std::vector<std::string> argv;   ///< the manifest's "argv"
-  int threads = 1;                 ///< the manifest's "threads"
+  bool force = false;             ///< replace an existing run folder (RunFolder::create)
+  std::string scene_file;         ///< the manifest's "scene": the scene file, as given
+  std::vector<std::string> argv;  ///< the manifest's "argv"
+  int threads = 1;                ///< the manifest's "threads"
   Verbosity verbosity = Verbosity::Normal;
 };
 

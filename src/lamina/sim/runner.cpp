@@ -117,7 +117,6 @@ void truncate_after(const RunFolder& folder, int frame, nlohmann::ordered_json& 
   manifest["frames"] = rows;
 }
 
-
 /// The newest checkpoint in `folder` that reads back whole and belongs to the scene of
 /// `scene_hash`, and why the newer ones were skipped.
 struct FoundCheckpoint {
@@ -349,8 +348,8 @@ ActiveRun reopen_run(const ResumeRequest& req) {
   write_file_atomic(resolved, resolved_text);
   run.writer = RunWriter::reopen(*run.sim, folder, std::move(manifest), req.verbosity);
   for (const auto& k : found.skipped) run.writer->log().warn("skipped checkpoint {}", k);
-  run.writer->log().info("resuming at frame {} of {} ({} threads)", ckpt.frame,
-                         resumed.time.frames, run.threads);
+  run.writer->log().info("resuming at frame {} of {} ({} threads)", ckpt.frame, resumed.time.frames,
+                         run.threads);
   return run;
 }
 

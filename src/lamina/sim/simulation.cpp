@@ -212,8 +212,7 @@ CheckpointData Simulation::checkpoint(const std::string& scene_hash) const {
   if (frame_open_)
     throw Error(ErrorKind::Usage, "checkpoint",
                 "frame " + std::to_string(frame_ + 1) + " is under way (" +
-                    std::to_string(frame_substep_) + " of " +
-                    std::to_string(scene_.time.substeps) +
+                    std::to_string(frame_substep_) + " of " + std::to_string(scene_.time.substeps) +
                     " substeps); a checkpoint is taken between frames");
   CheckpointData c;
   c.lamina_version = version();

@@ -135,8 +135,8 @@ std::vector<std::string> line_labels(const SweepResults& results, int x_axis) {
     std::string label;
     for (std::size_t a = 0; a < results.axes.size(); ++a) {
       if (static_cast<int>(a) == x_axis || results.axes[a] == "seed") continue;
-      label += (label.empty() ? "" : ", ") + short_name(results.axes, a) + "=" +
-               value_text(r.values[a]);
+      label +=
+          (label.empty() ? "" : ", ") + short_name(results.axes, a) + "=" + value_text(r.values[a]);
     }
     labels.push_back(label);
   }
@@ -152,9 +152,8 @@ render::Plot metric_plot(const SweepResults& results, const XPositions& xs,
   plot.title = title;
   plot.y_label = noun;
   plot.x = xs.x;
-  plot.x_integer = !xs.numeric || std::all_of(xs.x.begin(), xs.x.end(), [](double v) {
-    return std::floor(v) == v;
-  });
+  plot.x_integer = !xs.numeric || std::all_of(xs.x.begin(), xs.x.end(),
+                                              [](double v) { return std::floor(v) == v; });
   std::vector<std::string> lines;
   for (const std::string& l : labels)
     if (std::find(lines.begin(), lines.end(), l) == lines.end()) lines.push_back(l);
@@ -171,7 +170,8 @@ render::Plot metric_plot(const SweepResults& results, const XPositions& xs,
       s.label = line.empty() ? noun : line;
       if (results.layers > 1) s.label += " (layer " + std::to_string(layer) + ")";
       s.color = render::series_color(static_cast<int>(plot.lines.size()));
-      for (std::size_t k = 0; k < sum.size(); ++k) s.y.push_back(count[k] > 0 ? sum[k] / count[k] : kNaN);
+      for (std::size_t k = 0; k < sum.size(); ++k)
+        s.y.push_back(count[k] > 0 ? sum[k] / count[k] : kNaN);
       plot.lines.push_back(s);
     }
   return plot;
@@ -179,8 +179,7 @@ render::Plot metric_plot(const SweepResults& results, const XPositions& xs,
 
 }  // namespace
 
-std::vector<render::NamedPlot> sweep_plots(const SweepResults& results,
-                                           const std::string& x_axis) {
+std::vector<render::NamedPlot> sweep_plots(const SweepResults& results, const std::string& x_axis) {
   // The x axis: the one asked for, else the first that is not the seed, else the seed.
   int x = -1;
   for (std::size_t a = 0; a < results.axes.size(); ++a)
@@ -196,19 +195,18 @@ std::vector<render::NamedPlot> sweep_plots(const SweepResults& results,
               (x < 0 || results.axes[static_cast<std::size_t>(x)] != "seed")
           ? ", mean over the seeds"
           : "";
-  render::Plot pieces = metric_plot(
-      results, xs, labels, "Pieces at the end of each run" + seeds, "pieces",
-      [](const SweepResult& r, int layer) {
-        const json v = summary_value(r, "fragments", layer);
-        return v.is_number() ? v.get<double>() : kNaN;
-      });
-  render::Plot cracks = metric_plot(
-      results, xs, labels, "Crack length at the end of each run" + seeds, "crack length (m)",
-      [](const SweepResult& r, int layer) {
-        return layer < static_cast<int>(r.crack_length.size())
-                   ? r.crack_length[static_cast<std::size_t>(layer)]
-                   : kNaN;
-      });
+  render::Plot pieces = metric_plot(results, xs, labels, "Pieces at the end of each run" + seeds,
+                                    "pieces", [](const SweepResult& r, int layer) {
+                                      const json v = summary_value(r, "fragments", layer);
+                                      return v.is_number() ? v.get<double>() : kNaN;
+                                    });
+  render::Plot cracks =
+      metric_plot(results, xs, labels, "Crack length at the end of each run" + seeds,
+                  "crack length (m)", [](const SweepResult& r, int layer) {
+                    return layer < static_cast<int>(r.crack_length.size())
+                               ? r.crack_length[static_cast<std::size_t>(layer)]
+                               : kNaN;
+                  });
   const std::string x_label =
       x < 0 ? "run" : results.axes[static_cast<std::size_t>(x)] + (xs.numeric ? "" : " (in order)");
   pieces.x_label = cracks.x_label = x_label;
@@ -246,8 +244,7 @@ std::string sweep_csv(const SweepResults& results) {
       header.push_back(key + std::to_string(l));
   std::string csv;
   auto line = [&csv](const std::vector<std::string>& fields) {
-    for (std::size_t k = 0; k < fields.size(); ++k)
-      csv += (k ? "," : "") + csv_field(fields[k]);
+    for (std::size_t k = 0; k < fields.size(); ++k) csv += (k ? "," : "") + csv_field(fields[k]);
     csv += "\n";
   };
   line(header);
@@ -274,7 +271,8 @@ SweepResults collect_sweep(const fs::path& dir, const std::string& x_axis) {
   const std::vector<render::NamedPlot> plots = sweep_plots(results, x_axis);
   std::error_code ec;
   fs::create_directories(dir / "plots", ec);
-  if (ec) throw Error(ErrorKind::Io, (dir / "plots").string(), "cannot create folder: " + ec.message());
+  if (ec)
+    throw Error(ErrorKind::Io, (dir / "plots").string(), "cannot create folder: " + ec.message());
   for (const render::NamedPlot& p : plots) {
     const render::Drawing d = render::draw_plot(p.plot, 800, 500);
     write_png(dir / "plots" / (p.name + ".png"), d.rasterize(3));

@@ -118,7 +118,8 @@ void prepare_folder(const fs::path& out, bool force) {
                   "the folder exists and is not a lamina sweep (no sweep.json); refusing to "
                   "replace it even with --force");
     fs::remove_all(out, ec);
-    if (ec) throw Error(ErrorKind::Io, out.string(), "cannot remove the old sweep: " + ec.message());
+    if (ec)
+      throw Error(ErrorKind::Io, out.string(), "cannot remove the old sweep: " + ec.message());
   }
   for (const fs::path& p : {out, out / "scenes", out / "runs", out / "logs"}) {
     fs::create_directories(p, ec);

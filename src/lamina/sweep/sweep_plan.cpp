@@ -20,8 +20,10 @@ std::vector<std::string> split_values(const std::string& text) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (quoted) {
-      if (c == '\\' && i + 1 < text.size()) parts.back() += text[i++];
-      else if (c == '"') quoted = false;
+      if (c == '\\' && i + 1 < text.size())
+        parts.back() += text[i++];
+      else if (c == '"')
+        quoted = false;
     } else if (c == '"') {
       quoted = true;
     } else if (c == '[' || c == '{') {
@@ -130,8 +132,8 @@ std::vector<SweepRun> sweep_runs(const std::vector<SweepAxis>& axes) {
 
 std::string shell_quote(const std::string& text) {
   const bool safe = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || std::string("/._-+=:,@%").find(c) !=
-                                                              std::string::npos;
+    return std::isalnum(static_cast<unsigned char>(c)) ||
+           std::string("/._-+=:,@%").find(c) != std::string::npos;
   });
   if (safe) return text;
   std::string out = "'";

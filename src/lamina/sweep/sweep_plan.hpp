@@ -12,7 +12,7 @@ namespace lamina {
 /// One varied scene field: a dotted path, as `--set` takes it, and its values.
 struct SweepAxis {
   std::string path;
-  std::vector<std::string> texts;  ///< each value as given (the VALUE of `--set PATH=VALUE`)
+  std::vector<std::string> texts;      ///< each value as given (the VALUE of `--set PATH=VALUE`)
   std::vector<nlohmann::json> values;  ///< the same parsed as `--set` parses them
 };
 
@@ -28,8 +28,8 @@ SweepAxis parse_seeds(const std::string& text);
 /// One run of a sweep.
 struct SweepRun {
   int index = 0;
-  std::string name;                   ///< "000", "001", …: its scene file and run folder
-  std::vector<std::string> settings;  ///< `PATH=VALUE` per axis
+  std::string name;                    ///< "000", "001", …: its scene file and run folder
+  std::vector<std::string> settings;   ///< `PATH=VALUE` per axis
   std::vector<nlohmann::json> values;  ///< per axis
 };
 
