@@ -161,3 +161,18 @@ def test_a_handle_steered_from_python_tears_the_sheet_where_it_pulls():
     assert np.allclose(moved, [-0.008, 0, 0], rtol=0, atol=1e-12)
     keys = left_sim.handle(0)["keyframes"]
     assert [k["t"] for k in keys] == pytest.approx([0, 1 / 30, 2 / 30, 3 / 30, 4 / 30])
+
+
+def test_a_kinematic_obstacle_steered_from_python_goes_where_it_is_sent():
+    sim = lamina.Simulation(SOURCE_DIR / "tests" / "scenes" / "rich.json")
+    # The box starts at (0, 0, 0.05); sent 20 cm up, it is there at the end of the frame
+    # (t = 1/60 s), and the frame's stats report it there too.
+    sim.steer_obstacle(1, translate=[0, 0, 0.2])
+    stats = sim.advance_frame()
+    assert sim.obstacle(1)["position"] == pytest.approx((0, 0, 0.25), abs=1e-12)
+    assert stats["obstacles"][1]["position"] == pytest.approx([0, 0, 0.25], abs=1e-12)
+    # Halfway through the next target, a frame later.
+    sim.steer_obstacle(1, translate=[0, 0.1, 0.2], at=3 / 60)
+    sim.advance_frame()
+    assert sim.obstacle(1)["position"] == pytest.approx((0, 0.05, 0.25), abs=1e-12)
+    assert [k["t"] for k in sim.obstacle(1)["keyframes"]] == pytest.approx([0, 1 / 60, 3 / 60])
