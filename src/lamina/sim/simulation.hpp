@@ -46,9 +46,10 @@ class Simulation {
   /// finite or the solver breaks down.
   FrameStats advance_frame();
 
-  /// Simulates one substep of Δt: the first of a frame starts it (RE_MESH), the last finishes
-  /// it (the cut loop, the frame's stats), which it then returns; advance_frame is the same
-  /// steps in a row, so a frame simulated substep by substep gives the same bits. Throws as
+  /// Simulates one substep of Δt (and the cut loop after it under fracture.cut_every
+  /// "substep"): the first of a frame starts it (RE_MESH), the last finishes it (the cut loop
+  /// under "frame", the frame's stats), which it then returns; advance_frame is the same steps
+  /// in a row, so a frame simulated substep by substep gives the same bits. Throws as
   /// advance_frame does.
   std::optional<FrameStats> advance_substep();
   /// Substeps of the current frame simulated so far: 0 between frames.
