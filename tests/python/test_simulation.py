@@ -57,8 +57,11 @@ def test_arrays_are_read_only_snapshots_that_outlive_the_frame():
     assert np.array_equal(before, kept)
 
 
-def test_substeps_add_up_to_the_same_frame_bit_for_bit():
-    by_frame, by_substep = lamina.Simulation(SMALL), lamina.Simulation(SMALL)
+@pytest.mark.parametrize("cut_every", ["frame", "substep"])
+def test_substeps_add_up_to_the_same_frame_bit_for_bit(cut_every):
+    setting = [f"fracture.cut_every={cut_every}"]
+    by_frame = lamina.Simulation(SMALL, set=setting)
+    by_substep = lamina.Simulation(SMALL, set=setting)
     for _ in range(2):
         frame_stats = by_frame.advance_frame()
         results = [by_substep.advance_substep() for _ in range(5)]
