@@ -5,6 +5,7 @@ import csv
 import json
 import os
 import re
+import shlex
 import shutil
 import struct
 import subprocess
@@ -50,7 +51,9 @@ def test_each_combination_has_its_resolved_scene_and_one_job(sweep):
     for k, (job, run) in enumerate(zip(jobs, manifest["runs"])):
         name = f"{k:03d}"
         assert run["name"] == name
-        assert job == (f"{BINARY} run scenes/{name}.json -o runs/{name} --continue "
+        # The jobs call the binary that wrote the sweep, by its path.
+        binary = shlex.quote(os.path.realpath(BINARY))
+        assert job == (f"{binary} run scenes/{name}.json -o runs/{name} --continue "
                        "--threads 1 --progress none")
         # The first axis varies slowest, the seed fastest.
         toughness, translate, seed = run["values"]
