@@ -3,6 +3,7 @@
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -14,6 +15,7 @@
 #include "lamina/core/version.hpp"
 #include "lamina/render/render_run.hpp"
 #include "lamina/scene/scene_io.hpp"
+#include "lamina/sim/run_ledger.hpp"
 #include "lamina/sim/runner.hpp"
 #include "lamina/sweep/sweep_collect.hpp"
 #include "lamina/sweep/sweep_folder.hpp"
@@ -53,6 +55,33 @@ int report(const lamina::RunOutcome& r, bool quiet) {
   return r.exit_code;
 }
 
+/// The run's energy ledger, summed over its frames (stats.jsonl "energy").
+void print_ledger(const std::filesystem::path& stats) {
+  const lamina::RunLedger r = lamina::read_run_ledger(stats);
+  if (r.frames == 0) return;
+  const lamina::EnergyState& e = r.end;
+  const lamina::EnergyFlows& f = r.flows;
+  std::printf(
+      "energy   at frame %d: %.4g J (kinetic %.4g, membrane %.4g, bending %.4g, "
+      "springs %.4g, gravity %.4g); %+.4g J over %d frame(s)\n",
+      r.last_frame, e.total(), e.kinetic, e.membrane, e.bending, e.springs, e.gravity, r.change,
+      r.frames);
+  std::printf("  work        %.4g J: handles %.4g, bodies %.4g, contact %.4g\n", f.work(),
+              f.handles, f.bodies, f.contact);
+  std::printf(
+      "  dissipated  %.4g J: fracture %.4g, damping %.4g, drag %.4g, integrator %.4g, "
+      "linearisation %.4g, strain limit %.4g, layer order %.4g, springs broken %.4g, "
+      "remesh %.4g\n",
+      f.dissipated(), f.fracture, f.damping, f.drag, f.integrator, f.linearisation, f.strain_limit,
+      f.layer_order, f.springs_broken, f.remesh);
+  // The balance against the work done, where work was done; else against what was spent.
+  const bool worked = std::abs(f.work()) > 0.0;
+  const double scale = worked ? std::abs(f.work()) : std::abs(f.dissipated());
+  std::printf("  balance     %.4g J unexplained (%.2f %% of the %s)\n", r.balance,
+              scale > 0.0 ? 100.0 * std::abs(r.balance) / scale : 0.0,
+              worked ? "work" : "energy dissipated");
+}
+
 /// `lamina info OUT`: a short summary of a run folder.
 int info(const std::filesystem::path& out) {
   const auto manifest = nlohmann::json::parse(lamina::read_file(out / "manifest.json"));
@@ -75,6 +104,7 @@ int info(const std::filesystem::path& out) {
   } else {
     std::printf("status   running or killed (no summary.json)\n");
   }
+  if (std::filesystem::exists(out / "stats.jsonl")) print_ledger(out / "stats.jsonl");
   return 0;
 }
 

@@ -42,6 +42,15 @@ TEST(Cli, RunWritesAFolderThatFollowsTheOutputContract) {
   const auto info = test::run_command(bin() + " info " + out.string());
   EXPECT_EQ(info.exit_code, 0);
   EXPECT_NE(info.out.find("completed"), std::string::npos) << info.out;
+  // and the energy ledger summed over the frames: the books close.
+  EXPECT_NE(info.out.find("energy   at frame 3"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("dissipated"), std::string::npos) << info.out;
+  const auto at = info.out.find("balance");
+  ASSERT_NE(at, std::string::npos) << info.out;
+  const auto percent = info.out.find("% of the work", at);
+  ASSERT_NE(percent, std::string::npos) << info.out;
+  const auto open = info.out.rfind('(', percent);
+  EXPECT_LT(std::stod(info.out.substr(open + 1, percent - open - 1)), 0.01) << info.out;
 }
 
 TEST(Cli, ExistingOutputIsRefusedAndLeftUntouched) {

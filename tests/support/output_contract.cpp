@@ -366,6 +366,23 @@ void check_stats_row(Report& r, const json& row, int line, const RunShape& shape
   for (const char* key : {"nodes", "cuts", "fragments"}) need(key, per_layer(key), layer_list);
   for (const char* key : {"kinetic_energy", "elastic_energy", "min_angle_deg", "max_stretch"})
     need(key, has(key) && is_real(row[key]), "a finite number");
+  // lamina's addition: the energy ledger, every entry a finite number of joules.
+  bool ledger = has("energy") && row["energy"].is_object();
+  if (ledger) {
+    const json& e = row["energy"];
+    for (const char* key :
+         {"kinetic", "membrane", "bending", "springs", "gravity", "total", "change", "balance"})
+      ledger = ledger && e.contains(key) && is_real(e[key]);
+    for (const char* key : {"handles", "bodies", "contact"})
+      ledger = ledger && e.contains("work") && e["work"].contains(key) && is_real(e["work"][key]);
+    for (const char* key : {"fracture", "damping", "drag", "integrator", "linearisation",
+                            "strain_limit", "layer_order", "springs_broken", "remesh"})
+      ledger = ledger && e.contains("dissipated") && e["dissipated"].contains(key) &&
+               is_real(e["dissipated"][key]);
+  }
+  need("energy", ledger,
+       "{kinetic, membrane, bending, springs, gravity, total, change, work {...}, dissipated "
+       "{...}, balance}, each a finite number (docs/dynamics.md)");
   need("handle_forces",
        has("handle_forces") && row["handle_forces"].is_array() &&
            static_cast<int>(row["handle_forces"].size()) == shape.handles &&

@@ -113,12 +113,13 @@ Integrator::Integrator(const SheetModel& model, const AmgOptions& amg) : amg_(am
   elem_blocks_ = A_.find_blocks(elem_nodes);
   elem_colors_ = color_elements(elem_nodes, N);
   // The rest stiffness in the order the assembly visits the elements, colour by colour.
-  std::vector<int> visit;
+  std::vector<int>& visit = visit_;
   visit.reserve(model.elements.size());
   for (const auto& color : elem_colors_) {
     color_start_.push_back(static_cast<int>(visit.size()));
     visit.insert(visit.end(), color.begin(), color.end());
   }
+  frames_.resize(visit.size());
   rest_stiffness_.resize(visit.size());
   parallel_for(static_cast<std::ptrdiff_t>(visit.size()), [&](std::ptrdiff_t k) {
     const MembraneElement& el = model.elements[static_cast<std::size_t>(visit[k])];
@@ -135,6 +136,7 @@ Integrator::Integrator(const SheetModel& model, const AmgOptions& amg) : amg_(am
                          A_.find(s.b, s.b)};
   }
   spring_colors_ = color_elements(spring_nodes, N);
+  spring_stiffness_.assign(model.springs.size(), Mat3::Zero());
 
   // Multigrid aggregates follow membrane edges and springs, not the wider hinge stencil.
   std::vector<std::pair<int, int>> edges;
@@ -210,6 +212,7 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
       std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
 
   pinned_reaction(pinned, vel, rhs, dt, reaction);
+  report.energy = solve_energy(model, s, pinned, opt, vel, rhs, shares);
   if (shares) share_impulses(vel, opt, *shares);
   advance_nodes(model, pinned, target, dt, vel, s);
   return report;
@@ -246,6 +249,7 @@ void Integrator::assemble_membranes(const SheetModel& model, const SheetState& s
   for (std::size_t ci = 0; ci < elem_colors_.size(); ++ci) {
     const std::vector<int>& color = elem_colors_[ci];
     const RestStiffness* K = rest_stiffness_.data() + color_start_[ci];
+    ElementFrame* frames = frames_.data() + color_start_[ci];
     parallel_for(static_cast<std::ptrdiff_t>(color.size()), [&](std::ptrdiff_t c) {
       const int e = color[static_cast<std::size_t>(c)];
       const MembraneElement& el = model.elements[static_cast<std::size_t>(e)];
@@ -273,6 +277,7 @@ void Integrator::assemble_membranes(const SheetModel& model, const SheetState& s
       }
       stress_.row(e) = membrane_stress(kin, lm.elastic).transpose();
       stretch_[static_cast<std::size_t>(e)] = kin.singular_values.x();
+      frames[c] = {kin.R, kin.S};
     });
   }
 }
@@ -282,6 +287,7 @@ void Integrator::assemble_springs(const SheetModel& model, const SheetState& s, 
   // Springs (Choi & Ko), as adhesives holding each upper node along the normal above its
   // lower one (spring.hpp); only live ones contribute.
   const Points3 spring_n = spring_normals(model, s.x);
+  spring_normals_ = spring_n;
   for (const auto& color : spring_colors_) {
     parallel_for(static_cast<std::ptrdiff_t>(color.size()), [&](std::ptrdiff_t c) {
       const int k = color[static_cast<std::size_t>(c)];
@@ -290,7 +296,9 @@ void Integrator::assemble_springs(const SheetModel& model, const SheetState& s, 
       const Vec3 xa = s.x.row(sp.a), xb = s.x.row(sp.b);
       const Vec3 n = spring_n.row(k);
       const Vec3 fa = adhesive_force(xa, xb, n, sp.rest_length, sp.stiffness);
-      const Mat3 Ks = (dt * dt) * adhesive_stiffness(xa, xb, n, sp.rest_length, sp.stiffness);
+      const Mat3 K = adhesive_stiffness(xa, xb, n, sp.rest_length, sp.stiffness);
+      spring_stiffness_[static_cast<std::size_t>(k)] = K;
+      const Mat3 Ks = (dt * dt) * K;
       f.row(sp.a) += fa.transpose();
       f.row(sp.b) -= fa.transpose();
       const auto& b = spring_blocks_[static_cast<std::size_t>(k)];
@@ -374,6 +382,140 @@ void Integrator::solve_velocity(const std::vector<char>& pinned, const Points3& 
     amg_last_iterations_ = report.pcg.iterations;
   }
   report.preconditioner_reused = !fresh;
+}
+
+EnergyFlows Integrator::solve_energy(const SheetModel& model, const SheetState& s,
+                                     const std::vector<char>& pinned, const StepOptions& opt,
+                                     const Eigen::VectorXd& vel, const Eigen::VectorXd& rhs,
+                                     const std::vector<BodyShare>* shares) const {
+  const double dt = opt.dt;
+  auto layer_of = [&](int node) -> const LayerMaterial& {
+    return model
+        .materials[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(node)])];
+  };
+  EnergyFlows e;
+  // Nodes: the handles' work v⁺·(A v⁺ − b) on their rows, mass damping, drag on free nodes
+  // (v ← γv after the solve) and the kinetic half of backward Euler's dissipation.
+  double mass_damping = 0.0, drag = 0.0, jump = 0.0;
+  const int N = model.num_nodes();
+  e.handles = parallel_sum(N, [&](std::ptrdiff_t i) {
+    if (!pinned[static_cast<std::size_t>(i)]) return 0.0;
+    return vel.segment<3>(3 * i).dot(A_.multiply_row(static_cast<int>(i), vel) -
+                                     rhs.segment<3>(3 * i));
+  });
+  mass_damping = parallel_sum(N, [&](std::ptrdiff_t i) {
+    return layer_of(static_cast<int>(i)).alpha * model.mass[static_cast<std::size_t>(i)] *
+           vel.segment<3>(3 * i).squaredNorm();
+  });
+  drag = parallel_sum(N, [&](std::ptrdiff_t i) {
+    if (pinned[static_cast<std::size_t>(i)]) return 0.0;
+    const double g = layer_of(static_cast<int>(i)).gamma;
+    return 0.5 * (1.0 - g * g) * model.mass[static_cast<std::size_t>(i)] *
+           vel.segment<3>(3 * i).squaredNorm();
+  });
+  jump = 0.5 * parallel_sum(N, [&](std::ptrdiff_t i) {
+           return model.mass[static_cast<std::size_t>(i)] *
+                  (vel.segment<3>(3 * i) - s.v.row(i).transpose()).squaredNorm();
+         });
+  // Membranes: v⁺ᵀK̂v⁺ = uᵀKu with u the corners' velocities turned into the material frame
+  // (K̂ = R K Rᵀ), weighted by β for the damping; the stress stiffness joins K̂ when used.
+  // The model's miss: U(x + Δx) − U(x) + f·Δx − ½ΔxᵀK̂Δx, f from the step's stress.
+  const std::ptrdiff_t E = static_cast<std::ptrdiff_t>(visit_.size());
+  auto corner_velocity = [&](const MembraneElement& el, int a) -> Vec3 {
+    return vel.segment<3>(3 * el.nodes[static_cast<std::size_t>(a)]);
+  };
+  // Per element in visit order: v⁺ᵀK̂v⁺ and the model's miss, then summed in that order.
+  std::vector<double> quad(static_cast<std::size_t>(E)), miss(static_cast<std::size_t>(E));
+  parallel_for(E, [&](std::ptrdiff_t k) {
+    const MembraneElement& el = model.elements[static_cast<std::size_t>(visit_[k])];
+    const ElementFrame& kin = frames_[static_cast<std::size_t>(k)];
+    const PlaneStress& m = model.materials[static_cast<std::size_t>(el.layer)].elastic;
+    Eigen::Matrix<double, 6, 1> u;
+    for (int a = 0; a < 3; ++a) u.segment<2>(2 * a) = kin.R.transpose() * corner_velocity(el, a);
+    const double q = u.dot(rest_stiffness_[static_cast<std::size_t>(k)] * u);
+    const Vec3 strain(kin.S(0, 0) - 1.0, kin.S(1, 1) - 1.0, 2.0 * kin.S(0, 1));
+    const Vec3 sigma = m.C() * strain;
+    const double Ad = m.thickness * el.rest.area;
+    const double before = 0.5 * Ad * strain.dot(sigma);
+    Vec3 x1[3];
+    for (int a = 0; a < 3; ++a)
+      x1[a] =
+          s.x.row(el.nodes[static_cast<std::size_t>(a)]).transpose() + dt * corner_velocity(el, a);
+    const double after = membrane_energy(x1[0], x1[1], x1[2], el.rest, m);
+    // f·Δx = −A d tr((Rσ Dm⁻ᵀ)ᵀ ΔDs), ΔDs the change of the edge vectors from corner 0.
+    Mat2 S;
+    S << sigma(0), sigma(2), sigma(2), sigma(1);
+    Mat32 dDs;
+    dDs.col(0) = dt * (corner_velocity(el, 1) - corner_velocity(el, 0));
+    dDs.col(1) = dt * (corner_velocity(el, 2) - corner_velocity(el, 0));
+    const double work = -Ad * (kin.R * S * el.rest.Dm_inv.transpose()).cwiseProduct(dDs).sum();
+    quad[static_cast<std::size_t>(k)] = q;
+    miss[static_cast<std::size_t>(k)] = after - before + work - 0.5 * dt * dt * q;
+  });
+  auto sum = [&](const std::vector<double>& a) {
+    return parallel_sum(E, [&](std::ptrdiff_t k) { return a[static_cast<std::size_t>(k)]; });
+  };
+  const double membranes = sum(quad), membrane_miss = sum(miss);
+  const double stiff_damping = parallel_sum(E, [&](std::ptrdiff_t k) {
+    const int layer = model.elements[static_cast<std::size_t>(visit_[k])].layer;
+    return model.materials[static_cast<std::size_t>(layer)].beta *
+           quad[static_cast<std::size_t>(k)];
+  });
+  double geometric = 0.0;
+  if (opt.stress_stiffness)
+    geometric = parallel_sum(static_cast<std::ptrdiff_t>(visit_.size()), [&](std::ptrdiff_t k) {
+      const MembraneElement& el = model.elements[static_cast<std::size_t>(visit_[k])];
+      MembraneKinematics kin;  // the stress stiffness reads the stretch only
+      kin.S = frames_[static_cast<std::size_t>(k)].S;
+      const Eigen::Matrix<double, 9, 9> Kg = membrane_stress_stiffness(
+          kin, el.rest, model.materials[static_cast<std::size_t>(el.layer)].elastic);
+      Eigen::Matrix<double, 9, 1> w;
+      for (int a = 0; a < 3; ++a) w.segment<3>(3 * a) = vel.segment<3>(3 * el.nodes[a]);
+      return w.dot(Kg * w);
+    });
+  // Hinges (in the solve only when bending is implicit) and springs.
+  double hinges = 0.0;
+  if (opt.implicit_bending) {
+    Eigen::VectorXd y;
+    bend_.multiply(vel, y);
+    hinges = vel.dot(y);
+  }
+  // Springs: exactly quadratic about their frozen normal n, so the model misses only what
+  // the normal's turning to n(x + Δx) does to their energy.
+  double springs = 0.0, spring_miss = 0.0;
+  if (!model.springs.empty()) {
+    Points3 x1 = s.x;
+    flat(x1) += dt * vel;
+    const Points3 n1 = spring_normals(model, x1);
+    for (std::size_t k = 0; k < model.springs.size(); ++k) {
+      const Spring& sp = model.springs[k];
+      if (!sp.alive) continue;
+      const Vec3 d = vel.segment<3>(3 * sp.a) - vel.segment<3>(3 * sp.b);
+      springs += d.dot(spring_stiffness_[k] * d);
+      const auto row = static_cast<Eigen::Index>(k);
+      spring_miss +=
+          adhesive_energy(x1.row(sp.a), x1.row(sp.b), n1.row(row).transpose(), sp.rest_length,
+                          sp.stiffness) -
+          adhesive_energy(x1.row(sp.a), x1.row(sp.b), spring_normals_.row(row).transpose(),
+                          sp.rest_length, sp.stiffness);
+    }
+  }
+  // Body shares: the force μnnᵀ(V + Δt g − v⁺)/Δt over Δx = Δt v⁺.
+  if (shares)
+    for (const BodyShare& b : *shares) {
+      const Vec3 v_body = b.velocity + dt * opt.gravity;
+      for (std::size_t k = 0; k < b.nodes.size(); ++k) {
+        const Vec3 v = vel.segment<3>(3 * b.nodes[k]);
+        const Vec3& n = b.normals[k];
+        e.bodies += b.mass_each * v.dot(n) * n.dot(v_body - v);
+      }
+    }
+  e.damping = dt * (mass_damping + stiff_damping);
+  e.drag = drag;
+  e.integrator = jump + 0.5 * dt * dt * (membranes + geometric + hinges + springs);
+  // The stress stiffness is part of the model too (its share of ½ΔxᵀKΔx).
+  e.linearisation = -(membrane_miss - 0.5 * dt * dt * geometric + spring_miss);
+  return e;
 }
 
 void Integrator::pinned_reaction(const std::vector<char>& pinned, const Eigen::VectorXd& vel,

@@ -9,6 +9,7 @@
 
 #include "lamina/physics/amg.hpp"
 #include "lamina/physics/block_matrix.hpp"
+#include "lamina/physics/energy_ledger.hpp"
 #include "lamina/physics/pcg.hpp"
 #include "lamina/physics/sheet_model.hpp"
 
@@ -80,6 +81,9 @@ struct StepReport {
   double assembly_seconds = 0.0;       ///< wall time of forces and matrix
   double setup_seconds = 0.0;          ///< wall time of preconditioner setup
   bool preconditioner_reused = false;  ///< the coarse levels came from an earlier step
+  /// What the step did to the sheet's energy: the handles' and the bodies' work in the solve,
+  /// Rayleigh damping, air drag and backward Euler's own dissipation (the other terms zero).
+  EnergyFlows energy;
 };
 
 /// Owns the system matrix and the colourings for one SheetModel; rebuild after every
@@ -136,6 +140,16 @@ class Integrator {
   void solve_velocity(const std::vector<char>& pinned, const Points3& x, const StepOptions& opt,
                       const Eigen::VectorXd& rhs, std::chrono::steady_clock::time_point solve_start,
                       Eigen::VectorXd& vel, StepReport& report);
+  /// The step's energy flows (StepReport::energy) from the state before it (s) and the
+  /// solved velocities (vel), with `rhs` the solve's right-hand side. Backward Euler's identity
+  /// v⁺ᵀ(A v⁺ − b) = W_handles splits, with M, K̂ and the shares' mass, into
+  ///   ΔE = W_handles + W_bodies − Δt·v⁺ᵀDv⁺ − ½|v⁺ − v|²_M − ½ΔxᵀK̂Δx + O(|Δx|³),
+  /// Δx = Δt·v⁺; the last term is what K̂ leaves out of the energy's change, booked as
+  /// EnergyFlows::linearisation from each membrane's and spring's energy at x + Δx.
+  EnergyFlows solve_energy(const SheetModel& model, const SheetState& s,
+                           const std::vector<char>& pinned, const StepOptions& opt,
+                           const Eigen::VectorXd& vel, const Eigen::VectorXd& rhs,
+                           const std::vector<BodyShare>* shares) const;
   /// reaction (|N|×3): (A_ vel − rhs)/Δt on pinned nodes, zero elsewhere.
   void pinned_reaction(const std::vector<char>& pinned, const Eigen::VectorXd& vel,
                        const Eigen::VectorXd& rhs, double dt, Points3& reaction) const;
@@ -150,6 +164,16 @@ class Integrator {
   // back.
   std::vector<RestStiffness> rest_stiffness_;
   std::vector<int> color_start_;
+  std::vector<int> visit_;  ///< the elements in that order
+  /// Each element's rotation and stretch at the step's start, in visit_ order, and each
+  /// spring's stiffness block and normal, as the assembly used them (for solve_energy).
+  struct ElementFrame {
+    Mat32 R;
+    Mat2 S;
+  };
+  std::vector<ElementFrame> frames_;
+  std::vector<Mat3> spring_stiffness_;
+  Points3 spring_normals_;
   std::vector<std::array<int, 4>> spring_blocks_;  ///< aa, ab, ba, bb
   std::vector<std::vector<int>> elem_colors_;
   std::vector<std::vector<int>> spring_colors_;

@@ -43,6 +43,27 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
   j["pcg_unconverged"] = s.pcg_unconverged;
   j["kinetic_energy"] = s.kinetic_energy;
   j["elastic_energy"] = s.elastic_energy;
+  const EnergyState& e = s.energy_end;
+  const EnergyFlows& w = s.energy_flows;
+  j["energy"] = {{"kinetic", e.kinetic},
+                 {"membrane", e.membrane},
+                 {"bending", e.bending},
+                 {"springs", e.springs},
+                 {"gravity", e.gravity},
+                 {"total", e.total()},
+                 {"change", e.total() - s.energy_start.total()},
+                 {"work", {{"handles", w.handles}, {"bodies", w.bodies}, {"contact", w.contact}}},
+                 {"dissipated",
+                  {{"fracture", w.fracture},
+                   {"damping", w.damping},
+                   {"drag", w.drag},
+                   {"integrator", w.integrator},
+                   {"linearisation", w.linearisation},
+                   {"strain_limit", w.strain_limit},
+                   {"layer_order", w.layer_order},
+                   {"springs_broken", w.springs_broken},
+                   {"remesh", w.remesh}}},
+                 {"balance", s.energy_balance()}};
   j["min_angle_deg"] = s.min_angle_deg;
   j["max_stretch"] = s.max_stretch;
   j["min_stretch"] = s.min_stretch;

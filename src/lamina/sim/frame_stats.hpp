@@ -5,6 +5,7 @@
 
 #include "lamina/core/types.hpp"
 #include "lamina/fracture/cut_loop.hpp"
+#include "lamina/physics/energy_ledger.hpp"
 
 namespace lamina {
 
@@ -49,6 +50,15 @@ struct FrameStats {
   int pcg_unconverged = 0;  ///< substeps whose solve stopped at the iteration cap
   double kinetic_energy = 0.0;
   double elastic_energy = 0.0;
+  /// The energy ledger (physics/energy_ledger.hpp): the sheet's energy at the frame's start
+  /// and end, and the frame's flows, each from its own mechanism.
+  EnergyState energy_start, energy_end;
+  EnergyFlows energy_flows;
+  /// (end − start) − work + dissipated: what the ledger leaves unexplained, J.
+  double energy_balance() const {
+    return energy_end.total() - energy_start.total() - energy_flows.work() +
+           energy_flows.dissipated();
+  }
   double min_angle_deg = 0.0;
   double max_stretch = 1.0;
   double min_stretch = 1.0;         ///< smallest singular value of any triangle at the frame's end

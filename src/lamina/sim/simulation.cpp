@@ -13,6 +13,7 @@
 #include "lamina/geometry/obj_reader.hpp"
 #include "lamina/io/image.hpp"
 #include "lamina/mesh/mesh_edges.hpp"
+#include "lamina/physics/energy_ledger.hpp"
 #include "lamina/physics/layer_order.hpp"
 #include "lamina/physics/spring.hpp"
 #include "lamina/remesh/remesh_step.hpp"
@@ -296,10 +297,22 @@ std::optional<FrameStats> Simulation::advance_substep() {
   return finish_frame();
 }
 
+template <class Stage>
+double Simulation::energy_change_of(const Stage& stage) {
+  const Points3 x0 = sheet_.state.x, v0 = sheet_.state.v;
+  stage();
+  return local_energy_change(sheet_.model, x0, v0, sheet_.state.x, sheet_.state.v, scene_.gravity);
+}
+
+EnergyState Simulation::energy_now() const {
+  return energy_state(sheet_.model, sheet_.state.x, sheet_.state.v, scene_.gravity);
+}
+
 void Simulation::start_frame() {
   frame_clock_ = Clock::now();
   frame_stats_ = FrameStats();
   frame_stats_.handle_forces.assign(handles().size(), Vec3::Zero());
+  frame_stats_.energy_start = energy_now();
   frame_open_ = true;
   frame_substep_ = 0;
   // RE_MESH (Algorithm 1): refine where cracks may start or grow.
@@ -333,6 +346,9 @@ void Simulation::remesh_step(FrameStats& stats) {
   if (!report.changed) return;
   rebuild_solvers();
   check_finite("remesh");
+  // RE_MESH runs first in the frame: what its state transfer changed is measured from the
+  // frame's start.
+  stats.energy_flows.remesh += stats.energy_start.total() - energy_now().total();
 }
 
 void Simulation::substep(double t0, double dt, FrameStats& stats) {
@@ -352,27 +368,45 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
   // below sees the sheet they stretched and can push back on them (their nodes carry their
   // mass); kinematic bodies, which the sheet cannot move, are met after it.
   std::vector<char> touched(static_cast<std::size_t>(sheet.model.num_nodes()), 0);
+  EnergyFlows& flows = stats.energy_flows;
+  const bool bodies = !scene_.obstacles.empty();
   auto t_step = Clock::now();
-  stats.contacts +=
-      advance_dynamic_bodies(scene_.obstacles, dt, x_start, obstacles_, contact, touched);
+  if (bodies)
+    flows.contact += energy_change_of([&] {
+      stats.contacts +=
+          advance_dynamic_bodies(scene_.obstacles, dt, x_start, obstacles_, contact, touched);
+    });
   stats.contact_ms += ms_since(t_step);
   shares = body_shares(scene_.obstacles, obstacles_, contact);
   // Strain limiting of stretch, folds and springs.
   const Points3 x_unlimited = sheet.state.x;
-  const std::vector<Vec3> limiter_shift = limit_strain(dt, x_unlimited, reaction, shares, stats);
+  std::vector<Vec3> limiter_shift;
+  flows.strain_limit -= energy_change_of(
+      [&] { limiter_shift = limit_strain(dt, x_unlimited, reaction, shares, stats); });
   // Every body where it ends the substep pushes the sheet out once more (the limiter may
   // have pulled nodes in); contact has the last word.
   t_step = Clock::now();
-  stats.contacts += settle_bodies(scene_.obstacles, limiter_shift, t1, dt, x_unlimited, obstacles_,
-                                  contact, touched);
+  if (bodies)
+    flows.contact += energy_change_of([&] {
+      stats.contacts += settle_bodies(scene_.obstacles, limiter_shift, t1, dt, x_unlimited,
+                                      obstacles_, contact, touched);
+    });
   stats.contact_ms += ms_since(t_step);
   check_finite("collisions");
   stats.contact_limit_conflicts +=
       count_conflicts(sheet.model, sheet.state.x, touched, scene_.solver.strain_limit.y());
-  // Layers in order (paper §8): a spring pointing against its nodes' normal swaps them back.
-  stats.layer_swaps += order_layers(sheet.model, sheet.held.pinned, sheet.state.x, sheet.state.v);
-  // Springs stretched past the break ratio break for good.
-  break_stretched_springs(sheet.model.springs, sheet.state.x, scene_.sheet.spring_break);
+  if (!sheet.model.springs.empty()) {
+    // Layers in order (paper §8): a spring pointing against its nodes' normal swaps them back.
+    flows.layer_order -= energy_change_of([&] {
+      stats.layer_swaps +=
+          order_layers(sheet.model, sheet.held.pinned, sheet.state.x, sheet.state.v);
+    });
+    // Springs stretched past the break ratio break for good, with the energy they held.
+    std::vector<char> alive(sheet.model.springs.size());
+    for (std::size_t k = 0; k < alive.size(); ++k) alive[k] = sheet.model.springs[k].alive;
+    break_stretched_springs(sheet.model.springs, sheet.state.x, scene_.sheet.spring_break);
+    flows.springs_broken += broken_spring_energy(sheet.model, alive, sheet.state.x);
+  }
   ++substep_count_;
 }
 
@@ -380,10 +414,15 @@ void Simulation::solve_dynamics(double dt, const Points3& target, BodyShares& sh
                                 Points3& reaction, FrameStats& stats) {
   SheetData& sheet = sheet_;
   const StepOptions options = step_options(scene_, dt);
+  // Explicit bending leaves the hinges out of the solve: what the solve's motion does to
+  // their energy, and what the explicit stage does to the sheet's, is the splitting's own.
+  const double hinges_before =
+      options.implicit_bending ? 0.0 : bending_energy(sheet.model, sheet.state.x);
   const StepReport rep =
       integrator_->step(sheet.model, sheet.state, sheet.held.pinned, target, options, reaction,
                         shares.shares.empty() ? nullptr : &shares.shares);
   stats.pcg_iterations += rep.pcg.iterations;
+  stats.energy_flows += rep.energy;
   stats.assembly_ms += 1e3 * rep.assembly_seconds;
   stats.setup_ms += 1e3 * rep.setup_seconds;
   stats.pcg_ms += 1e3 * (rep.solve_seconds - rep.setup_seconds);
@@ -392,7 +431,10 @@ void Simulation::solve_dynamics(double dt, const Points3& target, BodyShares& sh
   // Dynamic bodies: gravity, and what the sheet did to their shares in the solve.
   apply_solve_impulses(scene_.obstacles, shares, scene_.gravity, dt, obstacles_);
   if (!options.implicit_bending) {
-    integrator_->explicit_bending(sheet.model, sheet.state, sheet.held.pinned, dt);
+    const double solve_change = bending_energy(sheet.model, sheet.state.x) - hinges_before;
+    const double stage_change = energy_change_of(
+        [&] { integrator_->explicit_bending(sheet.model, sheet.state, sheet.held.pinned, dt); });
+    stats.energy_flows.integrator -= solve_change + stage_change;
     check_finite("bending");
   }
 }
@@ -422,8 +464,13 @@ std::vector<Vec3> Simulation::limit_strain(double dt, const Points3& x_unlimited
 
 void Simulation::fracture_step(double t, FrameStats& stats) {
   const auto t_loop = Clock::now();
+  const double gravity_before = gravity_energy(sheet_.model, sheet_.state.x, scene_.gravity);
   CutLoopReport report = run_cut_loop(sheet_, scene_, cut_budget(scene_, stats.new_cuts));
   stats.cut_loop_ms += ms_since(t_loop);
+  // The loop measured the sheet's kinetic + elastic energy before its first cut; with the
+  // gravitational part, what it holds after the loop says what the cuts took.
+  if (!report.energy.empty())
+    stats.energy_flows.fracture += report.energy.front() + gravity_before - energy_now().total();
   stats.new_cuts += static_cast<int>(report.cuts.size());
   for (const CutRecord& cut : report.cuts) {
     stats.fracture_released += cut.released_energy;
@@ -434,10 +481,10 @@ void Simulation::fracture_step(double t, FrameStats& stats) {
   stats.tests_ms += report.tests_ms;
   stats.topology_ms += report.topology_ms;
   stats.relax_ms += report.relax_ms;
-  if (report.changed) settle_after_cuts(t);
+  if (report.changed) settle_after_cuts(t, stats);
 }
 
-void Simulation::settle_after_cuts(double t) {
+void Simulation::settle_after_cuts(double t, FrameStats& stats) {
   // The solvers are rebuilt once for the run's cuts. (Refining back to quality here, with
   // cracks meeting at small angles, made Delaunay refinement pack triangles of 1e-9 m² into
   // those corners and the velocity solve 2–3× slower; that is left to RE_MESH and its sizing
@@ -449,14 +496,18 @@ void Simulation::settle_after_cuts(double t) {
   // within the dynamics, and a limiter pass here would turn its corrections into velocity
   // (Δx/Δt) and add kinetic energy nothing had stored, on every substep that cuts.
   if (scene_.fracture.cut_every == FractureOptions::CutEvery::Frame)
-    limiter_->apply(sheet_.model, sheet_.state.x, sheet_.state.v, sheet_.held.pinned,
-                    limit_options(scene_), dt);
+    stats.energy_flows.strain_limit -= energy_change_of([&] {
+      limiter_->apply(sheet_.model, sheet_.state.x, sheet_.state.v, sheet_.held.pinned,
+                      limit_options(scene_), dt);
+    });
   // Relaxation and the limiter move nodes without seeing the bodies, and a vertex inserted on
   // a cut is interpolated on a face that may have wrapped one: every body pushes the sheet out
   // once more where it stands (a dynamic one takes the reaction), so no frame is written with
   // nodes inside.
   ContactSheet contact = contact_sheet();
-  push_sheet_out(scene_.obstacles, t, dt, obstacles_, contact);
+  if (!scene_.obstacles.empty())
+    stats.energy_flows.contact +=
+        energy_change_of([&] { push_sheet_out(scene_.obstacles, t, dt, obstacles_, contact); });
   check_finite("fracture");
 }
 
@@ -464,6 +515,7 @@ FrameStats Simulation::measure() const {
   FrameStats s;
   s.handle_forces.assign(handles().size(), Vec3::Zero());
   measure_into(s);
+  s.energy_start = s.energy_end;  // a state, not a frame: nothing flowed
   return s;
 }
 
@@ -495,6 +547,7 @@ void Simulation::measure_into(FrameStats& s) const {
         return model.mass[static_cast<std::size_t>(n)] * state.v.row(n).squaredNorm();
       });
   s.elastic_energy = integrator_->elastic_energy(model, state.x);
+  s.energy_end = energy_now();
   s.min_angle_deg = mesh.min_angle_deg();
   const Vec2 stretch = StrainLimiter::stretch_range(model, state.x);
   s.min_stretch = stretch.x();

@@ -111,7 +111,13 @@ class Simulation {
   void fracture_step(double t, FrameStats& stats);
   /// After a run of cuts: solvers rebuilt, the sheet strain-limited once more and pushed out
   /// of every body where they stand at time t.
-  void settle_after_cuts(double t);
+  void settle_after_cuts(double t, FrameStats& stats);
+  /// The sheet's energy state now (energy ledger).
+  EnergyState energy_now() const;
+  /// Runs `stage` and returns the change it made to the sheet's energy (local_energy_change
+  /// over what it moved), J.
+  template <class Stage>
+  double energy_change_of(const Stage& stage);
   /// Measured state of the frame's end into `s` (counts, energies, stretch, obstacles).
   void measure_into(FrameStats& s) const;
   void check_finite(const char* stage) const;
