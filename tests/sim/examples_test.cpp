@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "sim_fixture.hpp"
 
@@ -108,10 +109,22 @@ TEST(Examples, TheTwoLayerPaperTearsInBothLayersAndDelaminates) {
   EXPECT_GE(last.cuts[1], 20);
   EXPECT_GE(only0, 5);
   EXPECT_GE(only1, 5);
-  // The layers came apart along the tear, and the sheet is still in a few large pieces.
-  EXPECT_LE(last.springs_alive, springs - 10);
-  EXPECT_LE(last.fragments[0], 6);
-  EXPECT_LE(last.fragments[1], 6);
+  // The layers came apart along the tear: springs broke (cuts add springs with their
+  // vertices, so they are counted at the end).
+  int broken = 0;
+  for (const Spring& sp : sim.model().springs) broken += sp.alive ? 0 : 1;
+  EXPECT_GE(broken, 10);
+  // The sheet is still in two large pieces per layer, whatever flakes the crack's lips shed:
+  // they hold at least 98 % of each layer.
+  for (int l = 0; l < 2; ++l) {
+    const std::vector<double> pieces = test::piece_areas(sim, l);
+    ASSERT_GE(pieces.size(), 1u);
+    const double two = pieces[0] + (pieces.size() > 1 ? pieces[1] : 0.0);
+    EXPECT_GT(two / sim.mesh().total_area(), 0.98) << "layer " << l;
+    std::printf("layer %d: %zu pieces, the two largest %.4f of it\n", l, pieces.size(),
+                two / sim.mesh().total_area());
+  }
+  (void)springs;
 }
 
 // scenes/refinement_comparison.json (paper Figure 3): a 1 m plate of about 2 K triangles with

@@ -160,9 +160,10 @@ struct SolverOptions {
   Vec2 strain_limit{0.9, 1.1};       ///< in-plane singular values are clamped to this range
   double bend_limit_deg = 150.0;     ///< hinges may not fold past this dihedral angle
   int strain_limit_iterations = 16;  ///< sweeps at most; they stop when nothing moves
-  /// Add the membrane's stress stiffness to the velocity solve (docs/dynamics.md): needed for
-  /// thin sheets under tension at large Δt, costly on torn sheets full of slivers.
-  bool stress_stiffness = false;
+  /// Add the membrane's stress stiffness to the velocity solve (docs/dynamics.md). Without it
+  /// a stretched sheet is integrated unstably once Δt passes h/c, and torn sheets, whose
+  /// crack tips hold small stretched triangles, gain energy from every solve and shatter.
+  bool stress_stiffness = true;
   /// What the multigrid preconditioner's coarse levels represent (docs/performance.md):
   /// translations only, rotations as well (with smoothed prolongation), or Auto: translations
   /// while every layer is whole, rotations once a layer is in pieces. Auto pays off on sheets

@@ -424,8 +424,8 @@ SpecPtr<SolverOptions> solver_spec() {
       field("strain_limit_iterations", &SolverOptions::strain_limit_iterations,
             integer(at_least(0)), "", "passes of the strain limiter per substep"),
       field("stress_stiffness", &SolverOptions::stress_stiffness, boolean(), "",
-            "add the membrane's stress stiffness to the velocity solve (stretched thin or "
-            "layered sheets; docs/dynamics.md)"),
+            "add the membrane's stress stiffness to the velocity solve; without it stretched "
+            "sheets and torn ones gain energy from the solve (docs/dynamics.md)"),
       field(
           "coarse_space", &SolverOptions::coarse_space,
           choice<C>(
