@@ -384,47 +384,65 @@ void Integrator::solve_velocity(const std::vector<char>& pinned, const Points3& 
   report.preconditioner_reused = !fresh;
 }
 
-EnergyFlows Integrator::solve_energy(const SheetModel& model, const SheetState& s,
-                                     const std::vector<char>& pinned, const StepOptions& opt,
-                                     const Eigen::VectorXd& vel, const Eigen::VectorXd& rhs,
-                                     const std::vector<BodyShare>* shares) const {
-  const double dt = opt.dt;
-  auto layer_of = [&](int node) -> const LayerMaterial& {
+namespace {
+
+// Per node: mass damping α m|v⁺|², drag ½(1 − γ²) m|v⁺|² on free nodes (v ← γv after the
+// solve) and the kinetic half of backward Euler's dissipation ½ m|v⁺ − v|².
+struct NodeTerms {
+  double mass_damping = 0.0, drag = 0.0, jump = 0.0;
+};
+NodeTerms node_terms(const SheetModel& model, const SheetState& s, const std::vector<char>& pinned,
+                     const Eigen::VectorXd& vel) {
+  auto layer_of = [&](std::ptrdiff_t node) -> const LayerMaterial& {
     return model
         .materials[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(node)])];
   };
-  EnergyFlows e;
-  // Nodes: the handles' work v⁺·(A v⁺ − b) on their rows, mass damping, drag on free nodes
-  // (v ← γv after the solve) and the kinetic half of backward Euler's dissipation.
-  double mass_damping = 0.0, drag = 0.0, jump = 0.0;
+  auto m = [&](std::ptrdiff_t i) { return model.mass[static_cast<std::size_t>(i)]; };
   const int N = model.num_nodes();
-  e.handles = parallel_sum(N, [&](std::ptrdiff_t i) {
-    if (!pinned[static_cast<std::size_t>(i)]) return 0.0;
-    return vel.segment<3>(3 * i).dot(A_.multiply_row(static_cast<int>(i), vel) -
-                                     rhs.segment<3>(3 * i));
+  NodeTerms t;
+  t.mass_damping = parallel_sum(N, [&](std::ptrdiff_t i) {
+    return layer_of(i).alpha * m(i) * vel.segment<3>(3 * i).squaredNorm();
   });
-  mass_damping = parallel_sum(N, [&](std::ptrdiff_t i) {
-    return layer_of(static_cast<int>(i)).alpha * model.mass[static_cast<std::size_t>(i)] *
-           vel.segment<3>(3 * i).squaredNorm();
-  });
-  drag = parallel_sum(N, [&](std::ptrdiff_t i) {
+  t.drag = parallel_sum(N, [&](std::ptrdiff_t i) {
     if (pinned[static_cast<std::size_t>(i)]) return 0.0;
-    const double g = layer_of(static_cast<int>(i)).gamma;
-    return 0.5 * (1.0 - g * g) * model.mass[static_cast<std::size_t>(i)] *
-           vel.segment<3>(3 * i).squaredNorm();
+    const double g = layer_of(i).gamma;
+    return 0.5 * (1.0 - g * g) * m(i) * vel.segment<3>(3 * i).squaredNorm();
   });
-  jump = 0.5 * parallel_sum(N, [&](std::ptrdiff_t i) {
-           return model.mass[static_cast<std::size_t>(i)] *
-                  (vel.segment<3>(3 * i) - s.v.row(i).transpose()).squaredNorm();
-         });
-  // Membranes: v⁺ᵀK̂v⁺ = uᵀKu with u the corners' velocities turned into the material frame
-  // (K̂ = R K Rᵀ), weighted by β for the damping; the stress stiffness joins K̂ when used.
-  // The model's miss: U(x + Δx) − U(x) + f·Δx − ½ΔxᵀK̂Δx, f from the step's stress.
+  t.jump = 0.5 * parallel_sum(N, [&](std::ptrdiff_t i) {
+             return m(i) * (vel.segment<3>(3 * i) - s.v.row(i).transpose()).squaredNorm();
+           });
+  return t;
+}
+
+// The bodies' work in the solve: the force μnnᵀ(V + Δt g − v⁺)/Δt over Δx = Δt v⁺.
+double body_work(const std::vector<BodyShare>* shares, const Eigen::VectorXd& vel,
+                 const StepOptions& opt) {
+  double work = 0.0;
+  if (!shares) return work;
+  for (const BodyShare& b : *shares) {
+    const Vec3 v_body = b.velocity + opt.dt * opt.gravity;
+    for (std::size_t k = 0; k < b.nodes.size(); ++k) {
+      const Vec3 v = vel.segment<3>(3 * b.nodes[k]);
+      const Vec3& n = b.normals[k];
+      work += b.mass_each * v.dot(n) * n.dot(v_body - v);
+    }
+  }
+  return work;
+}
+
+}  // namespace
+
+Integrator::QuadraticTerms Integrator::membrane_terms(const SheetModel& model, const SheetState& s,
+                                                      const StepOptions& opt,
+                                                      const Eigen::VectorXd& vel) const {
+  const double dt = opt.dt;
   const std::ptrdiff_t E = static_cast<std::ptrdiff_t>(visit_.size());
   auto corner_velocity = [&](const MembraneElement& el, int a) -> Vec3 {
     return vel.segment<3>(3 * el.nodes[static_cast<std::size_t>(a)]);
   };
-  // Per element in visit order: v⁺ᵀK̂v⁺ and the model's miss, then summed in that order.
+  // Per element in visit order: v⁺ᵀK̂v⁺ = uᵀKu, u the corners' velocities turned into the
+  // material frame (K̂ = R K Rᵀ), and the model's miss U(x + Δx) − U(x) + f·Δx − ½ΔxᵀK̂Δx
+  // with f from the step's stress; then summed in that order.
   std::vector<double> quad(static_cast<std::size_t>(E)), miss(static_cast<std::size_t>(E));
   parallel_for(E, [&](std::ptrdiff_t k) {
     const MembraneElement& el = model.elements[static_cast<std::size_t>(visit_[k])];
@@ -455,66 +473,78 @@ EnergyFlows Integrator::solve_energy(const SheetModel& model, const SheetState& 
   auto sum = [&](const std::vector<double>& a) {
     return parallel_sum(E, [&](std::ptrdiff_t k) { return a[static_cast<std::size_t>(k)]; });
   };
-  const double membranes = sum(quad), membrane_miss = sum(miss);
-  const double stiff_damping = parallel_sum(E, [&](std::ptrdiff_t k) {
+  QuadraticTerms t;
+  t.membranes = sum(quad);
+  t.membrane_miss = sum(miss);
+  t.stiff_damping = parallel_sum(E, [&](std::ptrdiff_t k) {
     const int layer = model.elements[static_cast<std::size_t>(visit_[k])].layer;
     return model.materials[static_cast<std::size_t>(layer)].beta *
            quad[static_cast<std::size_t>(k)];
   });
-  double geometric = 0.0;
   if (opt.stress_stiffness)
-    geometric = parallel_sum(static_cast<std::ptrdiff_t>(visit_.size()), [&](std::ptrdiff_t k) {
+    t.geometric = parallel_sum(E, [&](std::ptrdiff_t k) {
       const MembraneElement& el = model.elements[static_cast<std::size_t>(visit_[k])];
       MembraneKinematics kin;  // the stress stiffness reads the stretch only
       kin.S = frames_[static_cast<std::size_t>(k)].S;
       const Eigen::Matrix<double, 9, 9> Kg = membrane_stress_stiffness(
           kin, el.rest, model.materials[static_cast<std::size_t>(el.layer)].elastic);
       Eigen::Matrix<double, 9, 1> w;
-      for (int a = 0; a < 3; ++a) w.segment<3>(3 * a) = vel.segment<3>(3 * el.nodes[a]);
+      for (int a = 0; a < 3; ++a) w.segment<3>(3 * a) = corner_velocity(el, a);
       return w.dot(Kg * w);
     });
-  // Hinges (in the solve only when bending is implicit) and springs.
+  return t;
+}
+
+void Integrator::spring_terms(const SheetModel& model, const SheetState& s, double dt,
+                              const Eigen::VectorXd& vel, QuadraticTerms& t) const {
+  // Springs are exactly quadratic about their frozen normal n, so the model misses only what
+  // the normal's turning to n(x + Δx) does to their energy.
+  if (model.springs.empty()) return;
+  Points3 x1 = s.x;
+  flat(x1) += dt * vel;
+  const Points3 n1 = spring_normals(model, x1);
+  for (std::size_t k = 0; k < model.springs.size(); ++k) {
+    const Spring& sp = model.springs[k];
+    if (!sp.alive) continue;
+    const Vec3 d = vel.segment<3>(3 * sp.a) - vel.segment<3>(3 * sp.b);
+    t.springs += d.dot(spring_stiffness_[k] * d);
+    const auto row = static_cast<Eigen::Index>(k);
+    t.spring_miss +=
+        adhesive_energy(x1.row(sp.a), x1.row(sp.b), n1.row(row).transpose(), sp.rest_length,
+                        sp.stiffness) -
+        adhesive_energy(x1.row(sp.a), x1.row(sp.b), spring_normals_.row(row).transpose(),
+                        sp.rest_length, sp.stiffness);
+  }
+}
+
+EnergyFlows Integrator::solve_energy(const SheetModel& model, const SheetState& s,
+                                     const std::vector<char>& pinned, const StepOptions& opt,
+                                     const Eigen::VectorXd& vel, const Eigen::VectorXd& rhs,
+                                     const std::vector<BodyShare>* shares) const {
+  const double dt = opt.dt;
+  EnergyFlows e;
+  // The handles' work: v⁺·(A v⁺ − b) on their rows.
+  e.handles = parallel_sum(model.num_nodes(), [&](std::ptrdiff_t i) {
+    if (!pinned[static_cast<std::size_t>(i)]) return 0.0;
+    return vel.segment<3>(3 * i).dot(A_.multiply_row(static_cast<int>(i), vel) -
+                                     rhs.segment<3>(3 * i));
+  });
+  e.bodies = body_work(shares, vel, opt);
+  const NodeTerms nodes = node_terms(model, s, pinned, vel);
+  QuadraticTerms q = membrane_terms(model, s, opt, vel);
+  spring_terms(model, s, dt, vel, q);
+  // Hinges, in the solve only when bending is implicit, are exactly quadratic.
   double hinges = 0.0;
   if (opt.implicit_bending) {
     Eigen::VectorXd y;
     bend_.multiply(vel, y);
     hinges = vel.dot(y);
   }
-  // Springs: exactly quadratic about their frozen normal n, so the model misses only what
-  // the normal's turning to n(x + Δx) does to their energy.
-  double springs = 0.0, spring_miss = 0.0;
-  if (!model.springs.empty()) {
-    Points3 x1 = s.x;
-    flat(x1) += dt * vel;
-    const Points3 n1 = spring_normals(model, x1);
-    for (std::size_t k = 0; k < model.springs.size(); ++k) {
-      const Spring& sp = model.springs[k];
-      if (!sp.alive) continue;
-      const Vec3 d = vel.segment<3>(3 * sp.a) - vel.segment<3>(3 * sp.b);
-      springs += d.dot(spring_stiffness_[k] * d);
-      const auto row = static_cast<Eigen::Index>(k);
-      spring_miss +=
-          adhesive_energy(x1.row(sp.a), x1.row(sp.b), n1.row(row).transpose(), sp.rest_length,
-                          sp.stiffness) -
-          adhesive_energy(x1.row(sp.a), x1.row(sp.b), spring_normals_.row(row).transpose(),
-                          sp.rest_length, sp.stiffness);
-    }
-  }
-  // Body shares: the force μnnᵀ(V + Δt g − v⁺)/Δt over Δx = Δt v⁺.
-  if (shares)
-    for (const BodyShare& b : *shares) {
-      const Vec3 v_body = b.velocity + dt * opt.gravity;
-      for (std::size_t k = 0; k < b.nodes.size(); ++k) {
-        const Vec3 v = vel.segment<3>(3 * b.nodes[k]);
-        const Vec3& n = b.normals[k];
-        e.bodies += b.mass_each * v.dot(n) * n.dot(v_body - v);
-      }
-    }
-  e.damping = dt * (mass_damping + stiff_damping);
-  e.drag = drag;
-  e.integrator = jump + 0.5 * dt * dt * (membranes + geometric + hinges + springs);
+  e.damping = dt * (nodes.mass_damping + q.stiff_damping);
+  e.drag = nodes.drag;
+  e.integrator = nodes.jump + 0.5 * dt * dt * (q.membranes + q.geometric + hinges + q.springs);
   // The stress stiffness is part of the model too (its share of ½ΔxᵀKΔx).
-  e.linearisation = -(membrane_miss - 0.5 * dt * dt * geometric + spring_miss);
+  e.linearisation = -(q.membrane_miss - 0.5 * dt * dt * q.geometric + q.spring_miss);
   return e;
 }
 

@@ -150,6 +150,18 @@ class Integrator {
                            const std::vector<char>& pinned, const StepOptions& opt,
                            const Eigen::VectorXd& vel, const Eigen::VectorXd& rhs,
                            const std::vector<BodyShare>* shares) const;
+  /// solve_energy's quadratic forms v⁺ᵀKv⁺ and the model's misses, J/s² and J.
+  struct QuadraticTerms {
+    double membranes = 0.0, stiff_damping = 0.0, geometric = 0.0, springs = 0.0;
+    double membrane_miss = 0.0, spring_miss = 0.0;
+  };
+  /// The membranes' part: v⁺ᵀK̂v⁺, its β-weighted sum, the stress stiffness's v⁺ᵀK_gv⁺ and
+  /// the miss U(x + Δx) − U(x) + f·Δx − ½ΔxᵀK̂Δx.
+  QuadraticTerms membrane_terms(const SheetModel& model, const SheetState& s,
+                                const StepOptions& opt, const Eigen::VectorXd& vel) const;
+  /// Adds the live springs' part to t.
+  void spring_terms(const SheetModel& model, const SheetState& s, double dt,
+                    const Eigen::VectorXd& vel, QuadraticTerms& t) const;
   /// reaction (|N|×3): (A_ vel − rhs)/Δt on pinned nodes, zero elsewhere.
   void pinned_reaction(const std::vector<char>& pinned, const Eigen::VectorXd& vel,
                        const Eigen::VectorXd& rhs, double dt, Points3& reaction) const;
