@@ -267,17 +267,19 @@ void Integrator::assemble_membranes(const SheetModel& model, const SheetState& s
           A_.block(blocks[static_cast<std::size_t>(3 * i + j)]) +=
               scale * Ke.block<3, 3>(3 * i, 3 * j);
       }
+      Mat3 cg = Mat3::Zero();
       if (opt.stress_stiffness) {
         // The stress stiffness joins the elastic Jacobian (Δt²), not the Rayleigh damping.
-        const Eigen::Matrix<double, 9, 9> Kg = membrane_stress_stiffness(kin, el.rest, lm.elastic);
+        // Its blocks are c(a, b)·I₃: only their diagonals change.
+        cg = membrane_stress_coefficients(kin, el.rest, lm.elastic);
         for (int i = 0; i < 3; ++i)
           for (int j = 0; j < 3; ++j)
-            A_.block(blocks[static_cast<std::size_t>(3 * i + j)]) +=
-                (dt * dt) * Kg.block<3, 3>(3 * i, 3 * j);
+            A_.block(blocks[static_cast<std::size_t>(3 * i + j)]).diagonal().array() +=
+                (dt * dt) * cg(i, j);
       }
       stress_.row(e) = membrane_stress(kin, lm.elastic).transpose();
       stretch_[static_cast<std::size_t>(e)] = kin.singular_values.x();
-      frames[c] = {kin.R, kin.S};
+      frames[c] = {kin.R, kin.S, cg};
     });
   }
 }
@@ -484,13 +486,12 @@ Integrator::QuadraticTerms Integrator::membrane_terms(const SheetModel& model, c
   if (opt.stress_stiffness)
     t.geometric = parallel_sum(E, [&](std::ptrdiff_t k) {
       const MembraneElement& el = model.elements[static_cast<std::size_t>(visit_[k])];
-      MembraneKinematics kin;  // the stress stiffness reads the stretch only
-      kin.S = frames_[static_cast<std::size_t>(k)].S;
-      const Eigen::Matrix<double, 9, 9> Kg = membrane_stress_stiffness(
-          kin, el.rest, model.materials[static_cast<std::size_t>(el.layer)].elastic);
-      Eigen::Matrix<double, 9, 1> w;
-      for (int a = 0; a < 3; ++a) w.segment<3>(3 * a) = corner_velocity(el, a);
-      return w.dot(Kg * w);
+      const Mat3& cg = frames_[static_cast<std::size_t>(k)].stress_coefficients;
+      double w = 0.0;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b)
+          w += cg(a, b) * corner_velocity(el, a).dot(corner_velocity(el, b));
+      return w;
     });
   return t;
 }

@@ -182,6 +182,7 @@ class Integrator {
   struct ElementFrame {
     Mat32 R;
     Mat2 S;
+    Mat3 stress_coefficients;  ///< membrane_stress_coefficients, when the solve used them
   };
   std::vector<ElementFrame> frames_;
   std::vector<Mat3> spring_stiffness_;

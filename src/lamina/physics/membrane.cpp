@@ -129,16 +129,15 @@ Eigen::Matrix<double, 9, 1> membrane_force(const Vec3& x0, const Vec3& x1, const
   return f;
 }
 
-Eigen::Matrix<double, 9, 9> membrane_stress_stiffness(const MembraneKinematics& k,
-                                                      const MembraneRest& rest,
-                                                      const PlaneStress& m) {
+Mat3 membrane_stress_coefficients(const MembraneKinematics& k, const MembraneRest& rest,
+                                  const PlaneStress& m) {
   const Vec3 s = membrane_stress(k, m);
   Mat2 sigma;
   sigma << s(0), s(2), s(2), s(1);
   const Eigen::SelfAdjointEigenSolver<Mat2> eig(sigma);
   const Vec2 tensile = eig.eigenvalues().cwiseMax(0.0);
-  Eigen::Matrix<double, 9, 9> Kg = Eigen::Matrix<double, 9, 9>::Zero();
-  if (!(tensile.maxCoeff() > 0.0)) return Kg;
+  Mat3 c = Mat3::Zero();
+  if (!(tensile.maxCoeff() > 0.0)) return c;
   const Mat2 plus = eig.eigenvectors() * tensile.asDiagonal() * eig.eigenvectors().transpose();
   // Shape-function gradients: rows 0 and 1 of Dm⁻¹ for corners 1 and 2, minus their sum for 0.
   std::array<Vec2, 3> g;
@@ -147,11 +146,18 @@ Eigen::Matrix<double, 9, 9> membrane_stress_stiffness(const MembraneKinematics& 
   g[0] = -g[1] - g[2];
   const double scale = m.thickness * rest.area;
   for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) {
-      const double c =
-          scale * g[static_cast<std::size_t>(a)].dot(plus * g[static_cast<std::size_t>(b)]);
-      Kg.block<3, 3>(3 * a, 3 * b) = c * Mat3::Identity();
-    }
+    for (int b = 0; b < 3; ++b)
+      c(a, b) = scale * g[static_cast<std::size_t>(a)].dot(plus * g[static_cast<std::size_t>(b)]);
+  return c;
+}
+
+Eigen::Matrix<double, 9, 9> membrane_stress_stiffness(const MembraneKinematics& k,
+                                                      const MembraneRest& rest,
+                                                      const PlaneStress& m) {
+  const Mat3 c = membrane_stress_coefficients(k, rest, m);
+  Eigen::Matrix<double, 9, 9> Kg = Eigen::Matrix<double, 9, 9>::Zero();
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) Kg.block<3, 3>(3 * a, 3 * b) = c(a, b) * Mat3::Identity();
   return Kg;
 }
 

@@ -76,4 +76,9 @@ Eigen::Matrix<double, 9, 9> membrane_stress_stiffness(const MembraneKinematics& 
                                                       const MembraneRest& rest,
                                                       const PlaneStress& m);
 
+/// The stress stiffness's coefficients c (3×3, symmetric): block (a, b) of
+/// membrane_stress_stiffness is c(a, b)·I₃. It reads k.S only.
+Mat3 membrane_stress_coefficients(const MembraneKinematics& k, const MembraneRest& rest,
+                                  const PlaneStress& m);
+
 }  // namespace lamina
