@@ -38,4 +38,19 @@ double MaterialMesh::max_edge_length() const {
   return longest;
 }
 
+bool same_arrays(const MaterialMesh& a, const MaterialMesh& b) {
+  // Eigen compares only matrices of equal size, so the sizes are compared first.
+  return a.X.rows() == b.X.rows() && a.F.rows() == b.F.rows() && a.X == b.X && a.F == b.F &&
+         a.vertex_id == b.vertex_id && a.edges.size() == b.edges.size();
+}
+
+int first_different_edge(const MaterialMesh& a, const MaterialMesh& b) {
+  for (std::size_t k = 0; k < a.edges.size(); ++k) {
+    const ConstrainedEdge &p = a.edges[k], &q = b.edges[k];
+    if (p.va != q.va || p.vb != q.vb || p.layer_mask != q.layer_mask || p.kind != q.kind)
+      return static_cast<int>(k);
+  }
+  return -1;
+}
+
 }  // namespace lamina

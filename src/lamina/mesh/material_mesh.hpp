@@ -43,4 +43,10 @@ struct MaterialMesh {
   double max_edge_length() const;
 };
 
+/// Whether two material meshes have the same vertices, faces, vertex ids and number of
+/// constrained edges, bit for bit.
+bool same_arrays(const MaterialMesh& a, const MaterialMesh& b);
+/// The first constrained edge that differs between two meshes of as many edges, or −1.
+int first_different_edge(const MaterialMesh& a, const MaterialMesh& b);
+
 }  // namespace lamina

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "lamina/geometry/obj_reader.hpp"
 #include "lamina/physics/keyframes.hpp"
 #include "lamina/physics/membrane.hpp"
 
@@ -236,6 +237,28 @@ int count_conflicts(const SheetModel& model, const Points3& x, const std::vector
     conflicts += s1 > hi ? 1 : 0;
   }
   return conflicts;
+}
+
+std::vector<ObstacleState> place_obstacles(const Scene& scene, double contact_margin) {
+  std::vector<ObstacleState> bodies;
+  for (const Obstacle& o : scene.obstacles) {
+    std::shared_ptr<ObstacleShape> shape;
+    if (o.type == Obstacle::Type::Mesh) {
+      const TriangleSoup soup = read_obj(o.path);
+      shape = std::make_shared<ObstacleShape>(o, &soup, contact_margin);
+    } else {
+      shape = std::make_shared<ObstacleShape>(o);
+    }
+    ObstacleState st;
+    st.shape = shape;
+    st.velocity = o.dynamic ? o.velocity : Vec3::Zero();
+    st.reference = shape->centroid();
+    bodies.push_back(st);
+  }
+  for (std::size_t k = 0; k < bodies.size(); ++k)
+    if (!scene.obstacles[k].dynamic)
+      bodies[k].pose = kinematic_pose(scene.obstacles[k], bodies[k], 0.0);
+  return bodies;
 }
 
 }  // namespace lamina

@@ -45,6 +45,10 @@ struct BodyShares {
 /// Where kinematic obstacle `body` is at time t (its keyframes about its reference point).
 RigidPose kinematic_pose(const Obstacle& spec, const ObstacleState& body, double t);
 
+/// The scene's obstacles at t = 0: shapes in their own frame (mesh obstacles read from their
+/// OBJ files, offset by `contact_margin`), kinematic ones posed at t = 0.
+std::vector<ObstacleState> place_obstacles(const Scene& scene, double contact_margin);
+
 /// Obstacle `body` moves from its pose to `end` with `velocity`: the sheet's nodes (paths from
 /// x_start) and faces are pushed out, a dynamic body takes the reaction, `touched` (|N|) marks
 /// the nodes moved. Returns the number of contacts.

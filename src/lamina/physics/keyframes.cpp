@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "lamina/core/error.hpp"
+
 namespace lamina {
 
 Mat3 rotation_from_degrees(const Vec3& deg) {
@@ -43,6 +45,23 @@ RigidPose pose_at(const std::vector<Keyframe>& keys, double t, const Vec3& defau
 Vec3 place(const Placement& placement, const Vec2& uv, double normal_offset) {
   const Mat3 R = rotation_from_degrees(placement.rotation_deg);
   return placement.origin + R * Vec3(uv.x(), uv.y(), normal_offset);
+}
+
+void check_keyframes(const std::vector<Keyframe>& keys, const std::string& where) {
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const Keyframe& key = keys[k];
+    const std::string which = where + ", keyframe " + std::to_string(k);
+    if (!std::isfinite(key.t) || key.t < 0)
+      throw Error(ErrorKind::Usage, which,
+                  "time " + std::to_string(key.t) + ", expected a finite time ≥ 0");
+    if (k > 0 && !(key.t > keys[k - 1].t))
+      throw Error(ErrorKind::Usage, which,
+                  "time " + std::to_string(key.t) + " after " + std::to_string(keys[k - 1].t) +
+                      ", expected keyframe times strictly increasing");
+    if (!key.translate.allFinite() || !key.rotate_deg.allFinite() ||
+        (key.pivot && !key.pivot->allFinite()))
+      throw Error(ErrorKind::Usage, which, "a value is not finite");
+  }
 }
 
 }  // namespace lamina

@@ -10,10 +10,10 @@
 #include "lamina/core/version.hpp"
 #include "lamina/fracture/cut_loop.hpp"
 #include "lamina/fracture/separation_tensor.hpp"
-#include "lamina/geometry/obj_reader.hpp"
 #include "lamina/io/image.hpp"
 #include "lamina/mesh/mesh_edges.hpp"
 #include "lamina/physics/energy_ledger.hpp"
+#include "lamina/physics/keyframes.hpp"
 #include "lamina/physics/layer_order.hpp"
 #include "lamina/physics/spring.hpp"
 #include "lamina/remesh/remesh_step.hpp"
@@ -85,29 +85,6 @@ std::vector<TopologyOp> sheet_ops(const Scene& scene, const CheckpointData* from
   return {first_mesh_op(scene)};
 }
 
-/// The obstacles' states at t = 0: shapes in their own frame, kinematic ones posed at t = 0.
-std::vector<ObstacleState> place_obstacles(const Scene& scene, double contact_margin) {
-  std::vector<ObstacleState> bodies;
-  for (const Obstacle& o : scene.obstacles) {
-    std::shared_ptr<ObstacleShape> shape;
-    if (o.type == Obstacle::Type::Mesh) {
-      const TriangleSoup soup = read_obj(o.path);
-      shape = std::make_shared<ObstacleShape>(o, &soup, contact_margin);
-    } else {
-      shape = std::make_shared<ObstacleShape>(o);
-    }
-    ObstacleState st;
-    st.shape = shape;
-    st.velocity = o.dynamic ? o.velocity : Vec3::Zero();
-    st.reference = shape->centroid();
-    bodies.push_back(st);
-  }
-  for (std::size_t k = 0; k < bodies.size(); ++k)
-    if (!scene.obstacles[k].dynamic)
-      bodies[k].pose = kinematic_pose(scene.obstacles[k], bodies[k], 0.0);
-  return bodies;
-}
-
 /// Fails the run on a velocity solve that broke down or stopped far from converged; counts
 /// one that stopped at the cap close to it.
 void check_velocity_solve(const PcgResult& pcg, int frame, int substep, FrameStats& stats) {
@@ -125,25 +102,6 @@ void check_velocity_solve(const PcgResult& pcg, int frame, int substep, FrameSta
                     std::to_string(pcg.relative_residual) + " after " +
                     std::to_string(pcg.iterations) + " PCG iterations (solver.pcg_max_iterations)");
   ++stats.pcg_unconverged;
-}
-
-/// Keyframes set between frames: finite, times from 0 and strictly increasing, as the scene
-/// file requires (scene_checks).
-void check_keyframes(const std::vector<Keyframe>& keys, const std::string& where) {
-  for (std::size_t k = 0; k < keys.size(); ++k) {
-    const Keyframe& key = keys[k];
-    const std::string which = where + ", keyframe " + std::to_string(k);
-    if (!std::isfinite(key.t) || key.t < 0)
-      throw Error(ErrorKind::Usage, which,
-                  "time " + std::to_string(key.t) + ", expected a finite time ≥ 0");
-    if (k > 0 && !(key.t > keys[k - 1].t))
-      throw Error(ErrorKind::Usage, which,
-                  "time " + std::to_string(key.t) + " after " + std::to_string(keys[k - 1].t) +
-                      ", expected keyframe times strictly increasing");
-    if (!key.translate.allFinite() || !key.rotate_deg.allFinite() ||
-        (key.pivot && !key.pivot->allFinite()))
-      throw Error(ErrorKind::Usage, which, "a value is not finite");
-  }
 }
 
 }  // namespace
@@ -179,17 +137,10 @@ void Simulation::restore(const CheckpointData& c) {
   auto mismatch = [](const std::string& what) {
     throw Error(ErrorKind::Io, "checkpoint", "does not fit this scene: " + what);
   };
-  const MaterialMesh& mesh = sheet_.mesh;
-  // Eigen compares only matrices of equal size, so the sizes are compared first.
-  const bool same_size = mesh.X.rows() == c.mesh.X.rows() && mesh.F.rows() == c.mesh.F.rows();
-  if (!same_size || mesh.X != c.mesh.X || mesh.F != c.mesh.F ||
-      mesh.vertex_id != c.mesh.vertex_id || mesh.edges.size() != c.mesh.edges.size())
+  if (!same_arrays(sheet_.mesh, c.mesh))
     mismatch("replaying its topology changes gave a different material mesh");
-  for (std::size_t k = 0; k < mesh.edges.size(); ++k) {
-    const ConstrainedEdge &a = mesh.edges[k], &b = c.mesh.edges[k];
-    if (a.va != b.va || a.vb != b.vb || a.layer_mask != b.layer_mask || a.kind != b.kind)
-      mismatch("constrained edge " + std::to_string(k) + " differs");
-  }
+  const int edge = first_different_edge(sheet_.mesh, c.mesh);
+  if (edge >= 0) mismatch("constrained edge " + std::to_string(edge) + " differs");
   SheetState& state = sheet_.state;
   std::vector<Spring>& springs = sheet_.model.springs;
   if (c.x.rows() != state.x.rows() || c.v.rows() != state.v.rows()) mismatch("node count");
