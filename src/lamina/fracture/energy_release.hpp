@@ -1,17 +1,15 @@
 #pragma once
-/// The energy a crack tip would release by growing, by virtual crack closure (VCCT; docs/
-/// fracture.md): G = F·δ / (2·d·√(Δa·Δb)), with F the force the material ahead of the tip
-/// transmits to the tip node across the crack's line (the force that would hold a cut there
-/// closed), δ the opening of the node pair one crack edge behind the tip, Δb that edge's
-/// length and Δa the length the crack would grow into the tip's wedge. On a uniform mesh
-/// (Δa = Δb) it is the classic one-step VCCT. The tip's singular stress makes F grow and δ
-/// shrink like √h as the elements shrink, so G converges where a stress does not: the
-/// energy criterion (fracture.criterion "energy") compares it with G_c.
+/// The energy a crack tip would release by growing (docs/fracture.md, *Energy release by a
+/// domain integral*): G = Σ_faces A·(tᵀ·S·σ·∇q − W·t·∇q), the rate at which the sheet's elastic
+/// energy falls as the material around the tip slides forward along the crack t with the
+/// deformation held, a weight q being 1 near the tip and 0 beyond the domain. It is the
+/// J-integral of the co-rotated membrane in its domain form (Eshelby's tensor W·I − Fᵀ·P with
+/// Fᵀ·P = S·σ), and since it is taken over a ring of faces away from the tip, neither the
+/// tip's singular stress nor the strain limiter's hold on the tip's own faces enters it.
 #include <vector>
 
 #include "lamina/core/types.hpp"
 #include "lamina/fracture/crack_path.hpp"
-#include "lamina/mesh/layer_topology.hpp"
 #include "lamina/mesh/material_mesh.hpp"
 #include "lamina/mesh/vertex_fans.hpp"
 #include "lamina/physics/sheet_model.hpp"
@@ -28,21 +26,26 @@ struct CrackTip {
 /// Every crack tip of `layer`, by vertex.
 std::vector<CrackTip> layer_crack_tips(const MaterialMesh& mesh, int layer);
 
-/// What virtual crack closure measured at one tip node.
+/// The domain's outer radius in element lengths at the tip: the domain spans the rings of
+/// faces from half this radius out to it.
+inline constexpr double kDomainElements = 4.0;
+
+/// What the domain integral measured at one tip.
 struct TipRelease {
-  double energy_release = 0.0;  ///< G, J/m² (0 when the crack closes rather than opens)
-  double force = 0.0;           ///< |F|, N
-  double opening = 0.0;         ///< |δ|, m
-  double ahead = 0.0;           ///< Δa, m
-  double behind = 0.0;          ///< Δb, m
+  double energy_release = 0.0;  ///< G, J/m² (0 when the crack would close rather than open)
+  double ahead = 0.0;           ///< Δa, the length the crack would grow into the tip's wedge, m
+  double inner_radius = 0.0;    ///< q = 1 within it, m
+  double outer_radius = 0.0;    ///< q = 0 beyond it: kDomainElements edges, at most half the
+                                ///< distance to the outline or to another tip of the layer, m
+  int faces = 0;                ///< faces with ∇q ≠ 0
 };
 
-/// G at node `node` of layer `layer`, the node of `tip`, for a crack growing along `path`
-/// (its used ray ahead, evaluate_node's path). `x` holds every layer's nodes (SheetModel
-/// numbering); `thickness` is the layer's, m.
-TipRelease tip_energy_release(const MaterialMesh& mesh, const LayerTopology& topo,
-                              const VertexFans& fans, const SheetModel& model, const Points3& x,
-                              int layer, int node, const CrackTip& tip, const CrackPath& path,
-                              double thickness);
+/// G at `tip` of layer `layer` for a crack growing along `path` (its used ray ahead, from
+/// evaluate_node; 0 when no used ray leads ahead). `x` holds every layer's nodes (SheetModel
+/// numbering). `domain_elements` sets the outer radius in element lengths at the tip.
+TipRelease tip_energy_release(const MaterialMesh& mesh, const VertexFans& fans,
+                              const SheetModel& model, const Points3& x, int layer,
+                              const CrackTip& tip, const CrackPath& path,
+                              double domain_elements = kDomainElements);
 
 }  // namespace lamina

@@ -67,16 +67,14 @@ bool in_tip_zone(const SheetData& sheet, int layer, const TipZones& z, int node)
   return false;
 }
 
-/// A tip node's test under "energy": its ratio becomes √(G / G_c), G by virtual crack closure
-/// along the path of its traction test `test`.
+/// A tip node's test under "energy": its ratio becomes √(G / G_c), G by the domain integral
+/// (energy_release.hpp), the crack growing along the path of its traction test `test`.
 void energy_test(const SheetData& sheet, int layer, int node, const CrackTip& tip,
                  NodeFracture& test) {
   const auto l = static_cast<std::size_t>(layer);
   const LayerTopology& topo = sheet.layers[l];
-  const double thickness = sheet.model.materials[l].elastic.thickness;
-  const TipRelease release =
-      tip_energy_release(sheet.mesh, topo, *sheet.fans, sheet.model, sheet.state.x, layer, node,
-                         tip, test.path, thickness);
+  const TipRelease release = tip_energy_release(sheet.mesh, *sheet.fans, sheet.model, sheet.state.x,
+                                                layer, tip, test.path);
   const double energy =
       node_toughness(sheet.mesh, topo, *sheet.fans, sheet.fracture_fields[l].fracture_energy, node);
   test.ratio = energy > 0.0 ? std::sqrt(release.energy_release / energy) : 0.0;

@@ -369,8 +369,9 @@ SpecPtr<FractureOptions> fracture_spec() {
             "\"traction\": eigenvalue per unit crack length against toughness in N/m, the "
             "same on any mesh; \"force\": eigenvalue against toughness in N (the paper); "
             "\"energy\": a crack tip grows when the energy it releases pays fracture_energy "
-            "(virtual crack closure), and elsewhere a node cracks when its traction and the "
-            "stress averaged over half the characteristic length both reach the toughness"),
+            "(a domain integral around the tip), and elsewhere a node cracks when its traction "
+            "and the stress averaged over half the characteristic length both reach the "
+            "toughness"),
       field("relaxation", &FractureOptions::relaxation, boolean(), "",
             "relax stress after every cut (paper Eq. 3); false shatters"),
       field("relaxation_radius", &FractureOptions::relaxation_radius, number(at_least(0)), "m",
