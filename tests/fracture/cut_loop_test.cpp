@@ -334,7 +334,7 @@ TEST(CutLoop, ACrackRunsNoFurtherInOneRunThanItsSpeedAllows) {
 
   SheetData sheet = make_sheet(scene);
   stretch(sheet, 0.008);
-  const CutLoopReport report = run_cut_loop(sheet, scene, CutBudget{200, 0.01});
+  const CutLoopReport report = run_cut_loop(sheet, scene, CutBudget{200, 0.01, 0.01});
   ASSERT_GE(report.cuts.size(), 1u);
   // The cut points are crack origins; the crack's far end is at most 2.5 cm from the notch.
   EXPECT_LT(farthest_cut(report, notch_tip), 0.025);
@@ -343,9 +343,37 @@ TEST(CutLoop, ACrackRunsNoFurtherInOneRunThanItsSpeedAllows) {
     return r.reason == RefusedNode::Reason::OutrunsWaves;
   });
   EXPECT_TRUE(waited);
-  // The next run carries on from where the crack stopped.
-  const CutLoopReport next = run_cut_loop(sheet, scene, CutBudget{200, 0.01});
+  // The next run, 10 ms on, carries on from where the crack stopped.
+  const CutLoopReport next = run_cut_loop(sheet, scene, CutBudget{200, 0.01, 0.02});
   EXPECT_GE(next.cuts.size(), 1u);
+}
+
+TEST(CutLoop, AStepLongerThanARunAllowsIsTakenOnceItsCrackHasWaitedForIt) {
+  // At 0.2 m/s a run of 10 ms allows 2 mm, and every step of the crack is a wedge of the
+  // 1 cm mesh. The notch's end steps at once (no crack has reached it yet); each new tip then
+  // waits at its vertex for the time its own step takes at 0.2 m/s, 50 ms a centimetre.
+  const std::string fracture = R"({"relaxation": false, "max_crack_speed": 0.2})";
+  const Scene scene = plate(fracture, kWeakPaper);
+  const Vec2 notch_tip(0.06, 0.1);
+  SheetData sheet = make_sheet(scene);
+  stretch(sheet, 0.008);
+  int cuts = 0, runs_with_cuts = 0;
+  for (int k = 1; k <= 30; ++k) {
+    const double t = 0.01 * k;
+    const CutLoopReport report = run_cut_loop(sheet, scene, CutBudget{200, 0.01, t});
+    cuts += static_cast<int>(report.cuts.size());
+    if (!report.cuts.empty()) ++runs_with_cuts;
+    // A cut starts where the crack already is: its origin is at most the first step's reach
+    // (one wedge, under 2 cm) plus what 0.2 m/s covers since the first run from the notch.
+    for (const CutRecord& cut : report.cuts)
+      EXPECT_LE((cut.point - notch_tip).norm(), 0.02 + 0.2 * (t - 0.01) + 1e-12) << "t = " << t;
+    for (const CrackArrival& a : sheet.crack_arrivals) EXPECT_LE(a.time, t + 1e-12);
+  }
+  // It grew (a step of a wedge never fits in one run, so it grew by waiting), a step or two a
+  // run at most and never all at once: 30 runs of 2 mm are 6 cm, six wedges.
+  EXPECT_GE(cuts, 3);
+  EXPECT_GE(runs_with_cuts, 3);
+  EXPECT_LE(cuts, 12);
 }
 
 TEST(CutLoop, TheDefaultCrackSpeedIsTheRayleighWaveSpeed) {
@@ -353,11 +381,12 @@ TEST(CutLoop, TheDefaultCrackSpeedIsTheRayleighWaveSpeed) {
   // c_R = c_s·(0.862 + 1.14·0.18)/1.18 = 27.5 m/s, 9.2 cm in a 1/300 s substep.
   const Scene scene = plate("{}");
   EXPECT_NEAR(max_crack_speed(scene, 0), 27.53, 0.01);
-  const CutBudget budget = cut_budget(scene, 30);
+  const CutBudget budget = cut_budget(scene, 30, 0.5);
   EXPECT_EQ(budget.max_cuts, 170);
   EXPECT_DOUBLE_EQ(budget.interval, 1.0 / scene.time.fps);  // fracture.cut_every "frame"
+  EXPECT_DOUBLE_EQ(budget.time, 0.5);
   const Scene every_substep = plate(R"({"cut_every": "substep"})");
-  EXPECT_DOUBLE_EQ(cut_budget(every_substep, 0).interval, every_substep.time.dt());
+  EXPECT_DOUBLE_EQ(cut_budget(every_substep, 0, 0.0).interval, every_substep.time.dt());
 }
 
 }  // namespace

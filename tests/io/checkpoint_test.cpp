@@ -81,6 +81,12 @@ void expect_same(const CheckpointData& a, const CheckpointData& b) {
     EXPECT_TRUE(same_bits_matrix(a.obstacles[k].translation, b.obstacles[k].translation));
     EXPECT_TRUE(same_bits_matrix(a.obstacles[k].velocity, b.obstacles[k].velocity));
   }
+  ASSERT_EQ(a.crack_arrivals.size(), b.crack_arrivals.size());
+  for (std::size_t k = 0; k < a.crack_arrivals.size(); ++k) {
+    EXPECT_EQ(a.crack_arrivals[k].layer, b.crack_arrivals[k].layer);
+    EXPECT_EQ(a.crack_arrivals[k].vertex_id, b.crack_arrivals[k].vertex_id);
+    EXPECT_TRUE(same_bits(a.crack_arrivals[k].time, b.crack_arrivals[k].time));
+  }
 }
 
 // A small state touching every field: refinements and cuts in the log, all three edge kinds,
@@ -138,6 +144,7 @@ CheckpointData sample() {
   ObstacleCheckpoint o2;
   o2.translation = Vec3(0, 0, 0.1);
   c.obstacles = {o1, o2};
+  c.crack_arrivals = {{0, 7, 0.3999999999999999}, {1, std::int64_t{1} << 40, -0.0}};
   return c;
 }
 
@@ -211,11 +218,15 @@ TEST(Checkpoint, EveryTruncationIsRefused) {
 TEST(Checkpoint, AFlippedByteAnywhereIsRefused) {
   const std::string bytes = encode_checkpoint(sample());
   for (std::size_t at = 0; at < bytes.size(); ++at) {
-    const char* what = at < 8       ? "not a lamina checkpoint"
-                       : at < 12    ? "format version"
-                       : at < kHead ? "torn (size does not match)"
-                                    : "corrupt (checksum does not match)";
     for (unsigned char mask : {0xffu, 0x01u, 0x80u}) {
+      // Format 3 with its lowest bit flipped reads as format 2, which this lamina also
+      // reads: the payload then has bytes that format 2 does not have.
+      const bool reads_as_two = at == 8 && mask == 0x01u;
+      const char* what = at < 8         ? "not a lamina checkpoint"
+                         : reads_as_two ? "trailing bytes"
+                         : at < 12      ? "format version"
+                         : at < kHead   ? "torn (size does not match)"
+                                        : "corrupt (checksum does not match)";
       std::string bad = bytes;
       bad[at] = static_cast<char>(static_cast<unsigned char>(bad[at]) ^ mask);
       expect_refused(bad, what, "offset " + std::to_string(at) + ", mask " + std::to_string(mask));
@@ -225,21 +236,43 @@ TEST(Checkpoint, AFlippedByteAnywhereIsRefused) {
 
 TEST(Checkpoint, AnotherFormatVersionIsRefusedByNumber) {
   const std::string bytes = encode_checkpoint(sample());
-  for (std::uint32_t version : {0u, 1u, 3u, 0x01000002u}) {
+  for (std::uint32_t version : {0u, 1u, 4u, 0x01000003u}) {
     std::string other = bytes;
     std::memcpy(&other[8], &version, sizeof version);
-    expect_refused(other, "format version " + std::to_string(version) + ", this lamina reads 2",
+    expect_refused(other,
+                   "format version " + std::to_string(version) + ", this lamina reads 2 to 3",
                    "version " + std::to_string(version));
   }
+}
+
+TEST(Checkpoint, AFormatTwoFileIsReadWithNoCrackArrivals) {
+  // Format 2 is format 3 without the arrivals' count and entries at the payload's end.
+  CheckpointData c = sample();
+  c.crack_arrivals.clear();
+  const std::string bytes = encode_checkpoint(c);
+  const std::string payload = bytes.substr(kHead, bytes.size() - kHead - 8 - 8);
+  std::string old("LAMINACK");
+  const std::uint32_t format = 2;
+  const std::uint64_t size = payload.size(), hash = fnv1a64(payload);
+  old.append(reinterpret_cast<const char*>(&format), sizeof format);
+  old.append(reinterpret_cast<const char*>(&size), sizeof size);
+  old += payload;
+  old.append(reinterpret_cast<const char*>(&hash), sizeof hash);
+  const CheckpointData d = decode_checkpoint(old, "ck.bin");
+  expect_same(c, d);
+  // The same payload claiming format 3 lacks its arrivals.
+  std::string claimed = old;
+  const std::uint32_t three = 3;
+  std::memcpy(&claimed[8], &three, sizeof three);
+  EXPECT_THROW(decode_checkpoint(claimed, "ck.bin"), Error);
 }
 
 TEST(Checkpoint, MalformedPayloadBehindAValidChecksumIsRefused) {
   const std::string bytes = encode_checkpoint(sample());
   const std::string payload = bytes.substr(kHead, bytes.size() - kHead - kTail);
   expect_refused(wrap(payload + 'x'), "trailing bytes", "trailing byte");
-  // Cut short by one double: the last obstacle's velocity array claims more than is left.
-  expect_refused(wrap(payload.substr(0, payload.size() - 8)), "array longer than the file",
-                 "short payload");
+  // Cut short by one double: the last arrival's time is not all there.
+  expect_refused(wrap(payload.substr(0, payload.size() - 8)), "truncated", "short payload");
   // Cut inside the first string's length field.
   expect_refused(wrap(payload.substr(0, 5)), "truncated", "five bytes");
   CheckpointData c = sample();

@@ -171,14 +171,18 @@ double sheet_total_energy(const SheetData& sheet) {
   return sheet_energy(sheet.model, sheet.state.x, sheet.state.v).total();
 }
 
-/// How far, within one run of the loop, the cracks have run to reach each of their vertices
-/// (by layer and stable vertex id), m: a tip the run made carries on from there.
-class CrackAdvance {
+/// When the cracks' fronts reached their vertices (by layer and stable vertex id), s, as the
+/// run goes: a cut from a vertex reaches its far end `reach / speed` after it starts, and it
+/// starts when the crack reached the vertex, or at the earliest `max(interval, reach /
+/// speed)` before the run's time. So within a run a crack runs at most speed × interval, as
+/// far as its steps allow; and a step longer than that, which no run could make, is taken
+/// once its crack has waited the time it stands for since reaching its vertex. A node no
+/// crack has reached (a new crack, or a notch's end) starts at that earliest time.
+class CrackFront {
  public:
-  /// The distance the crack of a cut from the node at vertex `id` would have run at its far
-  /// end, m.
-  double after_cut(int layer, std::int64_t id, const NodeFracture& test) const {
-    return at(layer, id) + reach_of(test);
+  CrackFront(const CrackArrivals& arrivals, double now, double interval)
+      : now_(now), interval_(interval) {
+    for (const CrackArrival& a : arrivals) arrival_[{a.layer, a.vertex_id}] = a.time;
   }
 
   /// How far the node's crack reaches from it: its longer used half, m.
@@ -189,34 +193,64 @@ class CrackAdvance {
     return reach;
   }
 
-  /// Records the vertices `ids` of the crack just cut from `origin` at vertex `id`, as far as
-  /// `reach` from it (a crack that ends on the boundary also lists the boundary's vertices it
-  /// runs along).
-  void record(const MaterialMesh& mesh, int layer, std::int64_t id, const Vec2& origin,
-              double reach, const std::vector<std::int64_t>& ids) {
-    const double start = at(layer, id);
+  /// When the cut of `test` from vertex `id` at `speed` (m/s) would start, s.
+  double start(int layer, std::int64_t id, const NodeFracture& test, double speed) const {
+    const double earliest = now_ - std::max(interval_, reach_of(test) / speed);
+    const auto it = arrival_.find({layer, id});
+    return it == arrival_.end() ? earliest : std::max(it->second, earliest);
+  }
+
+  /// Whether a cut starting at `start` with `test`'s reach ends by the run's time.
+  bool in_time(double start, const NodeFracture& test, double speed) const {
+    return start + reach_of(test) / speed <= now_ + 1e-12 * std::max(1.0, std::abs(now_));
+  }
+
+  /// Records the vertices `ids` of the crack `test` just cut from `origin`, started at
+  /// `start`, as far as `reach` from it (a crack that ends on the boundary also lists the
+  /// boundary's vertices it runs along; those a little past the crack's own reach, where it
+  /// snapped, count as reached at its end).
+  void record(const MaterialMesh& mesh, int layer, const NodeFracture& test, double start,
+              double speed, double reach, const std::vector<std::int64_t>& ids) {
+    const Vec2& origin = test.path.origin;
+    const double end = start + reach_of(test) / speed;
     for (std::int64_t v : ids) {
       const auto it = std::lower_bound(mesh.vertex_id.begin(), mesh.vertex_id.end(), v);
       if (it == mesh.vertex_id.end() || *it != v) continue;
-      const Vec2 X = mesh.X.row(it - mesh.vertex_id.begin());
-      if ((X - origin).norm() > reach) continue;
-      double& d = run_[{layer, v}];
-      d = std::max(d, start + (X - origin).norm());
+      const double distance = (Vec2(mesh.X.row(it - mesh.vertex_id.begin())) - origin).norm();
+      if (distance > reach) continue;
+      const double t = std::min(start + distance / speed, end);
+      const auto [entry, fresh] = arrival_.try_emplace({layer, v}, t);
+      if (!fresh) entry->second = std::max(entry->second, t);
     }
   }
 
- private:
-  double at(int layer, std::int64_t id) const {
-    const auto it = run_.find({layer, id});
-    return it == run_.end() ? 0.0 : it->second;
+  /// The arrivals that can still hold a step back, sorted: those later than `span / speed`
+  /// before the run's time, `span` the longest step the sheet allows (its material
+  /// diagonal) and `speeds` per layer.
+  CrackArrivals kept(double span, const std::vector<double>& speeds) const {
+    CrackArrivals out;
+    for (const auto& [key, t] : arrival_)
+      if (t > now_ - span / speeds[static_cast<std::size_t>(key.first)])
+        out.push_back({key.first, key.second, t});
+    return out;
   }
-  std::map<std::pair<int, std::int64_t>, double> run_;
+
+ private:
+  double now_, interval_;
+  std::map<std::pair<int, std::int64_t>, double> arrival_;
 };
+
+/// The diagonal of the material mesh's bounding box, m.
+double material_diagonal(const MaterialMesh& mesh) {
+  if (mesh.num_vertices() == 0) return 0.0;
+  return (mesh.X.colwise().maxCoeff() - mesh.X.colwise().minCoeff()).norm();
+}
 
 }  // namespace
 
-CutBudget cut_budget(const Scene& scene, int cuts_so_far) {
+CutBudget cut_budget(const Scene& scene, int cuts_so_far, double time) {
   CutBudget budget;
+  budget.time = time;
   budget.max_cuts = std::max(0, scene.fracture.max_cuts_per_frame - cuts_so_far);
   budget.interval = scene.fracture.cut_every == FractureOptions::CutEvery::Substep
                         ? scene.time.dt()
@@ -233,7 +267,7 @@ double max_crack_speed(const Scene& scene, int layer) {
 }
 
 CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene) {
-  return run_cut_loop(sheet, scene, cut_budget(scene, 0));
+  return run_cut_loop(sheet, scene, cut_budget(scene, 0, 0.0));
 }
 
 CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene, const CutBudget& budget) {
@@ -248,11 +282,11 @@ CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene, const CutBudget
   auto t_step = Clock::now();
   KeptRatios kept = test_all(sheet, options.criterion);
   report.tests_ms += ms_since(t_step);
-  CrackAdvance advance;
-  std::vector<double> max_advance;
+  const bool limited = budget.interval > 0.0;
+  CrackFront front(sheet.crack_arrivals, budget.time, budget.interval);
+  std::vector<double> speed;
   for (int l = 0; l < static_cast<int>(sheet.layers.size()); ++l)
-    max_advance.push_back(budget.interval > 0.0 ? max_crack_speed(scene, l) * budget.interval
-                                                : std::numeric_limits<double>::infinity());
+    speed.push_back(max_crack_speed(scene, l));
   while (static_cast<int>(report.cuts.size()) < budget.max_cuts) {
     t_step = Clock::now();
     retest_stale(sheet, options.criterion, kept);
@@ -272,7 +306,8 @@ CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene, const CutBudget
       refuse(layer, vertex_id, RefusedNode::Reason::NearConstraint);
       continue;
     }
-    if (advance.after_cut(layer, vertex_id, best) > max_advance[l]) {
+    const double start = front.start(layer, vertex_id, best, speed[l]);
+    if (limited && !front.in_time(start, best, speed[l])) {
       refuse(layer, vertex_id, RefusedNode::Reason::OutrunsWaves);
       continue;
     }
@@ -296,8 +331,9 @@ CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene, const CutBudget
       refuse(layer, vertex_id, RefusedNode::Reason::SeparatesNothing);
       continue;
     }
-    advance.record(sheet.mesh, layer, vertex_id, best.path.origin,
-                   CrackAdvance::reach_of(best) + options.min_vertex_distance, ids);
+    if (limited)
+      front.record(sheet.mesh, layer, best, start, speed[l],
+                   CrackFront::reach_of(best) + options.min_vertex_distance, ids);
     report.cuts.push_back({layer, best.path.origin, best.path.direction, best.ratio,
                            sheet.layers[l].num_nodes() - nodes_before, 0.0, crack_cost});
     if (options.relaxation) {
@@ -307,6 +343,7 @@ CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene, const CutBudget
     }
     report.energy.push_back(sheet_total_energy(sheet));
   }
+  if (limited) sheet.crack_arrivals = front.kept(material_diagonal(sheet.mesh), speed);
   return report;
 }
 

@@ -8,7 +8,9 @@
 /// loop. Between cuts only the nodes the last cut and its relaxation touched are tested again.
 /// A crack may not outrun the sheet's waves: within one run a crack's tip advances at most
 /// fracture.max_crack_speed (by default the layer's Rayleigh wave speed) times the time the
-/// run stands for; a tip that would go further waits for the next run.
+/// run stands for; a tip that would go further waits for the next run. A single step longer
+/// than that is taken once its crack has stood at its vertex for the time the step takes at
+/// that speed (SheetData::crack_arrivals keeps when each crack got where it is).
 #include <cstdint>
 #include <vector>
 
@@ -67,11 +69,13 @@ struct CutLoopReport {
 struct CutBudget {
   int max_cuts = 200;     ///< cracks inserted at most
   double interval = 0.0;  ///< the time the run stands for, s (the crack-speed limit); 0: none
+  double time = 0.0;      ///< the simulation time the run is at, s
 };
 
-/// The budget of one run under scene.fracture: what is left of max_cuts_per_frame after
-/// `cuts_so_far` this frame, over a substep or a frame as fracture.cut_every says.
-CutBudget cut_budget(const Scene& scene, int cuts_so_far);
+/// The budget of one run under scene.fracture at simulation time `time`: what is left of
+/// max_cuts_per_frame after `cuts_so_far` this frame, over a substep or a frame as
+/// fracture.cut_every says.
+CutBudget cut_budget(const Scene& scene, int cuts_so_far, double time);
 
 /// How fast a crack in `layer` may run, m/s: fracture.max_crack_speed, or when it is 0 the
 /// Rayleigh wave speed c_R ≈ c_s·(0.862 + 1.14ν)/(1 + ν), c_s = √(E / 2(1+ν)ρ).
@@ -83,7 +87,7 @@ double max_crack_speed(const Scene& scene, int layer);
 /// distance of it; its inertia term uses the scene's Δt.
 CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene, const CutBudget& budget);
 
-/// The same with cut_budget(scene, 0).
+/// The same with cut_budget(scene, 0, 0.0).
 CutLoopReport run_cut_loop(SheetData& sheet, const Scene& scene);
 
 }  // namespace lamina

@@ -16,6 +16,7 @@
 #include "lamina/fracture/texture_field.hpp"
 #include "lamina/geometry/topology_op.hpp"
 #include "lamina/geometry/triangulation.hpp"
+#include "lamina/mesh/crack_arrivals.hpp"
 #include "lamina/mesh/layer_topology.hpp"
 #include "lamina/mesh/material_mesh.hpp"
 #include "lamina/mesh/vertex_fans.hpp"
@@ -48,6 +49,8 @@ struct SheetData {
   /// vertex); empty when that change built the sheet again.
   std::vector<std::vector<int>> kept;
   SheetModel spare_model;  ///< the model before the last change: storage for the next one
+  /// When the cracks' fronts reached their vertices (the cut loop's crack speed limit).
+  CrackArrivals crack_arrivals;
 };
 
 /// The Domain of the scene's sheet.

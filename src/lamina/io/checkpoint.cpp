@@ -110,9 +110,11 @@ M get_points(Reader& r, int cols) {
 /// Bytes before the payload: the magic, the format version and the payload's size.
 constexpr std::size_t kHeadBytes = sizeof kMagic + sizeof(std::uint32_t) + sizeof(std::uint64_t);
 
-/// The checked size of a checkpoint's payload: the magic, the format version, the size and
-/// the checksum of `bytes` must all match, else it throws naming `where`.
-std::uint64_t checked_payload_size(const std::string& bytes, const std::string& where) {
+/// The checked size of a checkpoint's payload and its format version: the magic, the format
+/// version, the size and the checksum of `bytes` must all match, else it throws naming
+/// `where`.
+std::pair<std::uint64_t, std::uint32_t> checked_payload(const std::string& bytes,
+                                                        const std::string& where) {
   auto fail = [&](const std::string& what) {
     throw Error(ErrorKind::Io, where, "bad checkpoint: " + what);
   };
@@ -123,14 +125,14 @@ std::uint64_t checked_payload_size(const std::string& bytes, const std::string& 
   std::uint64_t size, hash;
   std::memcpy(&format, bytes.data() + sizeof kMagic, sizeof format);
   std::memcpy(&size, bytes.data() + sizeof kMagic + sizeof format, sizeof size);
-  if (format != kCheckpointFormat)
+  if (format < kOldestCheckpointFormat || format > kCheckpointFormat)
     fail("format version " + std::to_string(format) + ", this lamina reads " +
-         std::to_string(kCheckpointFormat));
+         std::to_string(kOldestCheckpointFormat) + " to " + std::to_string(kCheckpointFormat));
   if (size != bytes.size() - kHeadBytes - sizeof hash) fail("torn (size does not match)");
   std::memcpy(&hash, bytes.data() + kHeadBytes + size, sizeof hash);
   if (hash != fnv1a64(std::string_view(bytes).substr(kHeadBytes, size)))
     fail("corrupt (checksum does not match)");
-  return size;
+  return {size, format};
 }
 
 /// One topology change, as encode_checkpoint writes it.
@@ -231,6 +233,12 @@ std::string encode_checkpoint(const CheckpointData& c) {
     w.raw(o.translation.data(), 3);
     w.raw(o.velocity.data(), 3);
   }
+  w.pod<std::uint64_t>(c.crack_arrivals.size());
+  for (const CrackArrival& a : c.crack_arrivals) {
+    w.pod<std::int32_t>(a.layer);
+    w.pod<std::int64_t>(a.vertex_id);
+    w.pod<double>(a.time);
+  }
 
   std::string out(kMagic, sizeof kMagic);
   const std::uint32_t format = kCheckpointFormat;
@@ -243,7 +251,7 @@ std::string encode_checkpoint(const CheckpointData& c) {
 }
 
 CheckpointData decode_checkpoint(const std::string& bytes, const std::string& where) {
-  const std::uint64_t size = checked_payload_size(bytes, where);
+  const auto [size, format] = checked_payload(bytes, where);
 
   Reader r(bytes, kHeadBytes, kHeadBytes + size, where);
   CheckpointData c;
@@ -266,6 +274,16 @@ CheckpointData decode_checkpoint(const std::string& bytes, const std::string& wh
     o.translation = r.fixed<Vec3>();
     o.velocity = r.fixed<Vec3>();
     c.obstacles.push_back(o);
+  }
+  if (format >= 3) {
+    const auto arrivals = r.pod<std::uint64_t>();
+    for (std::uint64_t k = 0; k < arrivals; ++k) {
+      CrackArrival a;
+      a.layer = r.pod<std::int32_t>();
+      a.vertex_id = r.pod<std::int64_t>();
+      a.time = r.pod<double>();
+      c.crack_arrivals.push_back(a);
+    }
   }
   if (!r.done()) r.fail("trailing bytes");
   return c;

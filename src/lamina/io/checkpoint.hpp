@@ -15,6 +15,7 @@
 
 #include "lamina/core/types.hpp"
 #include "lamina/geometry/topology_op.hpp"
+#include "lamina/mesh/crack_arrivals.hpp"
 #include "lamina/mesh/material_mesh.hpp"
 
 namespace lamina {
@@ -37,10 +38,13 @@ struct CheckpointData {
   Points3 x, v;       ///< all nodes of all layers
   std::vector<std::uint8_t> springs_alive;
   std::vector<ObstacleCheckpoint> obstacles;
+  CrackArrivals crack_arrivals;  ///< format 3 on; empty from a format 2 file
 };
 
-/// Format 2 added TopologyOp::candidates (coarsening).
-constexpr std::uint32_t kCheckpointFormat = 2;
+/// Format 2 added TopologyOp::candidates (coarsening), format 3 the crack arrivals. Format 2
+/// files are still read.
+constexpr std::uint32_t kCheckpointFormat = 3;
+constexpr std::uint32_t kOldestCheckpointFormat = 2;
 
 std::string encode_checkpoint(const CheckpointData& c);
 /// Decodes bytes; throws Error(Io) naming `where` if the file is torn, corrupt or of another

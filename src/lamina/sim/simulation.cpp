@@ -158,6 +158,7 @@ void Simulation::restore(const CheckpointData& c) {
   frame_ = c.frame;
   time_ = c.time;
   substep_count_ = static_cast<int>(c.substeps_done);
+  sheet_.crack_arrivals = c.crack_arrivals;
 }
 
 CheckpointData Simulation::checkpoint(const std::string& scene_hash) const {
@@ -180,6 +181,7 @@ CheckpointData Simulation::checkpoint(const std::string& scene_hash) const {
   for (const Spring& s : sheet_.model.springs) c.springs_alive.push_back(s.alive ? 1 : 0);
   for (const ObstacleState& o : obstacles_)
     c.obstacles.push_back({o.pose.rotation, o.pose.translation, o.velocity});
+  c.crack_arrivals = sheet_.crack_arrivals;
   return c;
 }
 
@@ -416,7 +418,7 @@ std::vector<Vec3> Simulation::limit_strain(double dt, const Points3& x_unlimited
 void Simulation::fracture_step(double t, FrameStats& stats) {
   const auto t_loop = Clock::now();
   const double gravity_before = gravity_energy(sheet_.model, sheet_.state.x, scene_.gravity);
-  CutLoopReport report = run_cut_loop(sheet_, scene_, cut_budget(scene_, stats.new_cuts));
+  CutLoopReport report = run_cut_loop(sheet_, scene_, cut_budget(scene_, stats.new_cuts, t));
   stats.cut_loop_ms += ms_since(t_loop);
   // The loop measured the sheet's kinetic + elastic energy before its first cut; with the
   // gravitational part, what it holds after the loop says what the cuts took.
