@@ -160,10 +160,19 @@ TEST(Fracture, NotchedPlateSceneTearsInOneCrackWhoseEveryCutSeparates) {
   EXPECT_LT(degrees_between(crack_direction(sim.mesh(), &vertices), Vec2::UnitX()), 10.0);
 }
 
-TEST(Fracture, FibresAt30DegreesTurnTheCrackTowardThem) {
+class Fibres : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Fibres, At30DegreesTurnTheCrackTowardThem) {
+  // Under "energy" the fibres scale a tip's √(G/G_c) as they scale the stress the tests see
+  // (G_c / |A·n|⁴ for a crack opening along n), with the loop after every substep: the notch
+  // starts to grow at frame 8 and its crack crosses the plate by frame 13 at 25° (measured).
   PlateOptions o;
   o.material = R"({"anisotropy": {"fibre_angle_deg": 30, "scales": [0.25, 1.5]}})";
+  const bool energy = std::string(GetParam()) == "energy";
+  o.fracture = energy ? R"({"criterion": "energy", "cut_every": "substep"})"
+                      : R"({"criterion": "traction"})";
   o.pull = 0.002;
+  if (energy) o.frames = 15;
   Simulation sim(test::scene_from(plate_scene(o)));
   int cuts = 0;
   run(sim, o.frames, &cuts);
@@ -174,6 +183,9 @@ TEST(Fracture, FibresAt30DegreesTurnTheCrackTowardThem) {
   EXPECT_LT(degrees_between(dir, fibre), 15.0) << "crack direction " << dir.transpose();
   EXPECT_GT(degrees_between(dir, Vec2::UnitX()), 10.0) << "the fibres must turn the crack";
 }
+
+INSTANTIATE_TEST_SUITE_P(Fracture, Fibres, ::testing::Values("traction", "energy"),
+                         [](const auto& info) { return std::string(info.param); });
 
 TEST(Fracture, ThresholdIsSharp) {
   // Measure the largest ratio after one frame with fracture off; the frame's substeps do not

@@ -89,9 +89,12 @@ double averaging_radius(const SheetData& sheet, int layer, int node) {
   return strength > 0.0 ? 0.5 * E * energy / (strength * strength) : 0.0;
 }
 
-std::vector<double> averaged_strength_ratios(const SheetData& sheet, int layer) {
+std::vector<double> averaged_strength_ratios(const SheetData& sheet, int layer,
+                                             const std::vector<char>* wanted) {
   const int nf = sheet.mesh.num_faces();
   const int nn = sheet.layers[static_cast<std::size_t>(layer)].num_nodes();
+  if (wanted != nullptr && std::find(wanted->begin(), wanted->end(), 1) == wanted->end())
+    return std::vector<double>(static_cast<std::size_t>(nn), 0.0);
   std::vector<FaceSample> samples(static_cast<std::size_t>(nf));
   parallel_for(nf, [&](std::ptrdiff_t f) {
     samples[static_cast<std::size_t>(f)] = face_sample(sheet, layer, static_cast<int>(f));
@@ -115,6 +118,7 @@ std::vector<double> averaged_strength_ratios(const SheetData& sheet, int layer) 
   const LayerTopology& topo = sheet.layers[static_cast<std::size_t>(layer)];
   std::vector<double> ratios(static_cast<std::size_t>(nn), 0.0);
   parallel_for(nn, [&](std::ptrdiff_t n) {
+    if (wanted != nullptr && !(*wanted)[static_cast<std::size_t>(n)]) return;
     const Vec2 X = sheet.mesh.X.row(topo.node_vertex[static_cast<std::size_t>(n)]);
     const double r = radius[static_cast<std::size_t>(n)];
     const auto [ci, cj] = cell_of(X);

@@ -16,8 +16,10 @@ namespace lamina {
 /// Per node of `layer`: the largest principal value of the averaged stress (the Eq. 4 factor
 /// applied face by face) over the node's strength, 0 where it is compressive. The disc holds
 /// the faces whose centroid lies within its radius and always the node's own faces; the
-/// average weighs them by area and sums them in face order.
-std::vector<double> averaged_strength_ratios(const SheetData& sheet, int layer);
+/// average weighs them by area and sums them in face order. With `wanted` (one flag per node)
+/// only the flagged nodes are averaged and the others are 0; none flagged costs nothing.
+std::vector<double> averaged_strength_ratios(const SheetData& sheet, int layer,
+                                             const std::vector<char>* wanted = nullptr);
 
 /// averaged_strength_ratios' entry of node `node` of `layer` alone, bit for bit.
 double averaged_strength_ratio(const SheetData& sheet, int layer, int node);

@@ -67,8 +67,33 @@ bool in_tip_zone(const SheetData& sheet, int layer, const TipZones& z, int node)
   return false;
 }
 
-/// A tip node's test under "energy": its ratio becomes √(G / G_c), G by the domain integral
-/// (energy_release.hpp), the crack growing along the path of its traction test `test`.
+/// How much the fibres (materials.NAME.anisotropy) favour a crack along `direction` at node
+/// `node`: |A·n|², n the crack's opening direction (a quarter turn from it) and A the fibre
+/// transform averaged over the node's wedge by area. The tests see the stress as A·σ·A, so a
+/// uniaxial stress opening the crack counts |A·n|² times; a tip's √(G/G_c) is scaled the same
+/// way, which makes its fracture energy G_c / |A·n|⁴. 1 for an isotropic material.
+double fibre_factor(const SheetData& sheet, int layer, int node, const Vec2& direction) {
+  const auto l = static_cast<std::size_t>(layer);
+  const std::vector<Mat2>& transform = sheet.fracture_fields[l].transform;
+  if (transform.empty()) return 1.0;
+  const LayerTopology& topo = sheet.layers[l];
+  const int v = topo.node_vertex[static_cast<std::size_t>(node)];
+  Mat2 mean = Mat2::Zero();
+  double area = 0.0;
+  for (const int* f = sheet.fans->faces_begin(v); f != sheet.fans->faces_end(v); ++f)
+    if (topo.corner_node(*f, sheet.mesh.corner_of(*f, v)) == node) {
+      const double a = sheet.mesh.face_area(*f);
+      mean += a * transform[static_cast<std::size_t>(*f)];
+      area += a;
+    }
+  if (!(area > 0.0)) return 1.0;
+  const Vec2 t = direction.normalized();
+  return (mean / area * Vec2(-t.y(), t.x())).squaredNorm();
+}
+
+/// A tip node's test under "energy": its ratio becomes √(G / G_c) (times the fibres' factor),
+/// G by the domain integral (energy_release.hpp), the crack growing along the path of its
+/// traction test `test`.
 void energy_test(const SheetData& sheet, int layer, int node, const CrackTip& tip,
                  NodeFracture& test) {
   const auto l = static_cast<std::size_t>(layer);
@@ -77,7 +102,9 @@ void energy_test(const SheetData& sheet, int layer, int node, const CrackTip& ti
                                                 layer, tip, test.path);
   const double energy =
       node_toughness(sheet.mesh, topo, *sheet.fans, sheet.fracture_fields[l].fracture_energy, node);
-  test.ratio = energy > 0.0 ? std::sqrt(release.energy_release / energy) : 0.0;
+  test.ratio = energy > 0.0 ? std::sqrt(release.energy_release / energy) *
+                                  fibre_factor(sheet, layer, node, test.path.direction)
+                            : 0.0;
   test.threshold = test.ratio > 0.0 ? test.eigenvalue / test.ratio : 0.0;
 }
 
@@ -163,7 +190,14 @@ std::vector<double> cut_ratios(const SheetData& sheet, int layer, Criterion crit
                       sheet.fracture_fields[l].toughness, base_criterion(criterion), 1.0);
   if (criterion != Criterion::Energy) return ratios;
   const TipZones zones = tip_zones(sheet, layer);
-  const std::vector<double> averaged = averaged_strength_ratios(sheet, layer);
+  // A ratio here counts only above 1 (the loop cuts no node at or below it), and the lesser of
+  // the traction and averaged ratios is above 1 only where the traction ratio is: the average
+  // is taken only there.
+  std::vector<char> wanted(ratios.size(), 0);
+  for (std::size_t n = 0; n < ratios.size(); ++n)
+    wanted[n] = zones.tip_at[n] < 0 && ratios[n] > 1.0 &&
+                !in_tip_zone(sheet, layer, zones, static_cast<int>(n));
+  const std::vector<double> averaged = averaged_strength_ratios(sheet, layer, &wanted);
   for (int n = 0; n < sheet.layers[l].num_nodes(); ++n) {
     const auto nu = static_cast<std::size_t>(n);
     if (zones.tip_at[nu] >= 0)

@@ -398,8 +398,9 @@ SpecPtr<FractureOptions> fracture_spec() {
             "\"substep\", after every substep, so the frame rate is only an output rate"),
       field("max_crack_speed", &FractureOptions::max_crack_speed, number(at_least(0)), "m/s",
             "a crack tip runs at most this fast: one run of the cut loop grows a crack by at "
-            "most this speed times a substep (or a frame); 0: the layer's Rayleigh wave speed, "
-            "the limit of a running crack"),
+            "most this speed times a substep (or a frame), and a longer single step waits at "
+            "its vertex for the time it takes; 0: the layer's Rayleigh wave speed, the limit "
+            "of a running crack"),
   };
   return spec;
 }
