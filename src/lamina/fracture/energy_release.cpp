@@ -117,7 +117,7 @@ TipRelease tip_energy_release(const MaterialMesh& mesh, const VertexFans& fans,
     q[static_cast<std::size_t>(w)] =
         weight((Vec2(mesh.X.row(w)) - X_v).norm(), out.inner_radius, out.outer_radius);
 
-  // Each face touching the domain once: the faces of its vertices, in the order found.
+  // Each face touching the domain once, in face order, so that the sum runs in a fixed order.
   std::vector<int> faces;
   for (const int w : inside)
     for (const int* f = fans.faces_begin(w); f != fans.faces_end(w); ++f) faces.push_back(*f);
