@@ -320,20 +320,31 @@ double farthest_cut(const CutLoopReport& report, const Vec2& from) {
   return d;
 }
 
+/// The plate of weak_plate_at stretched 0.8 % across its notch: only the notch's end is over
+/// its threshold, and without relaxation each new tip is too.
+SheetData weak_stretched_plate(const Scene& scene) {
+  SheetData sheet = make_sheet(scene);
+  stretch(sheet, 0.008);
+  return sheet;
+}
+/// The weak plate without relaxation, its cracks at most `speed` m/s.
+Scene weak_plate_at(double speed) {
+  return plate(R"({"relaxation": false, "max_crack_speed": )" + std::to_string(speed) + "}",
+               kWeakPaper);
+}
+const Vec2 kNotchEnd(0.06, 0.1);
+
 TEST(CutLoop, ACrackRunsNoFurtherInOneRunThanItsSpeedAllows) {
   // Only the notch tip is over its threshold, and without relaxation each new tip is too:
   // unchecked the crack runs from the notch across the plate in one run. At 2.5 m/s over a
   // run standing for 10 ms it may grow 2.5 cm; the nodes beyond wait for the next run.
-  const std::string fracture = R"({"relaxation": false, "max_crack_speed": 2.5})";
-  const Scene scene = plate(fracture, kWeakPaper);
-  const Vec2 notch_tip(0.06, 0.1);
-  SheetData free_run = make_sheet(scene);
-  stretch(free_run, 0.008);
+  const Scene scene = weak_plate_at(2.5);
+  const Vec2 notch_tip = kNotchEnd;
+  SheetData free_run = weak_stretched_plate(scene);
   const CutLoopReport unchecked = run_cut_loop(free_run, scene, CutBudget{200, 0.0});
   ASSERT_GT(farthest_cut(unchecked, notch_tip), 0.05);
 
-  SheetData sheet = make_sheet(scene);
-  stretch(sheet, 0.008);
+  SheetData sheet = weak_stretched_plate(scene);
   const CutLoopReport report = run_cut_loop(sheet, scene, CutBudget{200, 0.01, 0.01});
   ASSERT_GE(report.cuts.size(), 1u);
   // The cut points are crack origins; the crack's far end is at most 2.5 cm from the notch.
@@ -352,11 +363,9 @@ TEST(CutLoop, AStepLongerThanARunAllowsIsTakenOnceItsCrackHasWaitedForIt) {
   // At 0.2 m/s a run of 10 ms allows 2 mm, and every step of the crack is a wedge of the
   // 1 cm mesh. The notch's end steps at once (no crack has reached it yet); each new tip then
   // waits at its vertex for the time its own step takes at 0.2 m/s, 50 ms a centimetre.
-  const std::string fracture = R"({"relaxation": false, "max_crack_speed": 0.2})";
-  const Scene scene = plate(fracture, kWeakPaper);
-  const Vec2 notch_tip(0.06, 0.1);
-  SheetData sheet = make_sheet(scene);
-  stretch(sheet, 0.008);
+  const Scene scene = weak_plate_at(0.2);
+  const Vec2 notch_tip = kNotchEnd;
+  SheetData sheet = weak_stretched_plate(scene);
   int cuts = 0, runs_with_cuts = 0;
   for (int k = 1; k <= 30; ++k) {
     const double t = 0.01 * k;

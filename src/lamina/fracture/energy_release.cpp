@@ -135,7 +135,7 @@ TipRelease tip_energy_release(const MaterialMesh& mesh, const VertexFans& fans,
     const MembraneKinematics kin =
         membrane_kinematics(x.row(el.nodes[0]), x.row(el.nodes[1]), x.row(el.nodes[2]), el.rest);
     const Vec3 e(kin.S(0, 0) - 1.0, kin.S(1, 1) - 1.0, 2.0 * kin.S(0, 1));
-    const Vec3 s = material.C() * e;
+    const Vec3 s = membrane_stress(kin, material);
     Mat2 sigma;
     sigma << s.x(), s.z(), s.z(), s.y();
     const double energy_density = 0.5 * e.dot(s);

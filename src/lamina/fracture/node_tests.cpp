@@ -193,16 +193,18 @@ std::vector<double> cut_ratios(const SheetData& sheet, int layer, Criterion crit
   // A ratio here counts only above 1 (the loop cuts no node at or below it), and the lesser of
   // the traction and averaged ratios is above 1 only where the traction ratio is: the average
   // is taken only there.
-  std::vector<char> wanted(ratios.size(), 0);
-  for (std::size_t n = 0; n < ratios.size(); ++n)
-    wanted[n] = zones.tip_at[n] < 0 && ratios[n] > 1.0 &&
-                !in_tip_zone(sheet, layer, zones, static_cast<int>(n));
+  std::vector<char> zoned(ratios.size(), 0), wanted(ratios.size(), 0);
+  for (std::size_t n = 0; n < ratios.size(); ++n) {
+    if (zones.tip_at[n] >= 0) continue;
+    zoned[n] = in_tip_zone(sheet, layer, zones, static_cast<int>(n));
+    wanted[n] = !zoned[n] && ratios[n] > 1.0;
+  }
   const std::vector<double> averaged = averaged_strength_ratios(sheet, layer, &wanted);
   for (int n = 0; n < sheet.layers[l].num_nodes(); ++n) {
     const auto nu = static_cast<std::size_t>(n);
     if (zones.tip_at[nu] >= 0)
       ratios[nu] = full_test(sheet, layer, n, tensors[nu], criterion, &zones).ratio;
-    else if (in_tip_zone(sheet, layer, zones, n))
+    else if (zoned[nu])
       ratios[nu] = 0.0;
     else
       ratios[nu] = std::min(ratios[nu], averaged[nu]);
