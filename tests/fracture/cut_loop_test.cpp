@@ -21,20 +21,24 @@ namespace lamina {
 namespace {
 
 /// A 0.2 m square plate with a 6 cm notch from its left edge at mid-height, no gravity, on a
-/// uniform 1 cm mesh; `fracture` is the scene's fracture object, `handles` its handles.
+/// uniform 1 cm mesh; `fracture` is the scene's fracture object, `handles` its handles. These
+/// tests check the loop's mechanics (order, refusals, relaxation, speed), whose ratios the
+/// comments work out under "traction": a `fracture` that names no criterion gets it.
 Scene plate(const std::string& fracture, const std::string& material = "{}",
             const std::string& handles = "[]") {
-  return parse_scene(R"({"version": 1, "seed": 3, "gravity": [0, 0, 0],
-    "materials": {"paper": )" +
-                         material + R"(},
+  Scene scene = parse_scene(R"({"version": 1, "seed": 3, "gravity": [0, 0, 0],
+    "materials": {"paper": )" + material +
+                                R"(},
     "sheet": {"size": [0.2, 0.2], "notches": [[[0.0, 0.1], [0.06, 0.1]]],
               "layers": [{"material": "paper"}]},
     "mesh": {"max_edge": 0.01, "min_edge": 0.01},
     "handles": )" + handles +
-                         R"(,
-    "fracture": )" + fracture +
-                         "}",
-                     "cut_loop_test.json", test::source_dir() / "tests" / "scenes");
+                                R"(,
+    "fracture": )" + fracture + "}",
+                            "cut_loop_test.json", test::source_dir() / "tests" / "scenes");
+  if (fracture.find("\"criterion\"") == std::string::npos)
+    scene.fracture.criterion = FractureOptions::Criterion::Traction;
+  return scene;
 }
 
 /// The first mesh's op: the scene's domain refined uniformly to max_edge.
@@ -392,10 +396,10 @@ TEST(CutLoop, TheDefaultCrackSpeedIsTheRayleighWaveSpeed) {
   EXPECT_NEAR(max_crack_speed(scene, 0), 27.53, 0.01);
   const CutBudget budget = cut_budget(scene, 30, 0.5);
   EXPECT_EQ(budget.max_cuts, 170);
-  EXPECT_DOUBLE_EQ(budget.interval, 1.0 / scene.time.fps);  // fracture.cut_every "frame"
+  EXPECT_DOUBLE_EQ(budget.interval, scene.time.dt());  // fracture.cut_every "substep"
   EXPECT_DOUBLE_EQ(budget.time, 0.5);
-  const Scene every_substep = plate(R"({"cut_every": "substep"})");
-  EXPECT_DOUBLE_EQ(cut_budget(every_substep, 0, 0.0).interval, every_substep.time.dt());
+  const Scene every_frame = plate(R"({"cut_every": "frame"})");
+  EXPECT_DOUBLE_EQ(cut_budget(every_frame, 0, 0.0).interval, 1.0 / every_frame.time.fps);
 }
 
 }  // namespace

@@ -104,7 +104,8 @@ def test_collect_writes_every_summary_into_the_csv(sweep):
         assert float(row["crack_length_0"]) == pytest.approx(
             crack_length(lamina.read_material_mesh(last)), rel=1e-12)
     # The varied values had their effect: the seed changes the toughness texture's noise,
-    # and a sheet six times tougher tears less.
+    # and a sheet six times tougher tears less (under "energy", whose "auto" fracture energy
+    # grows with the square of the toughness, not at all in these four frames).
     by_seed = {}
     for row in rows:
         key = (row["materials.paper.toughness"], row["handles.1.keyframes.1.translate"])
@@ -114,7 +115,7 @@ def test_collect_writes_every_summary_into_the_csv(sweep):
                     if r["materials.paper.toughness"] == "10"])
     tough = np.mean([float(r["crack_length_0"]) for r in rows
                      if r["materials.paper.toughness"] == "60"])
-    assert weak > 2 * tough > 0
+    assert weak > 0 and weak > 2 * tough
 
 
 def png_size(path):

@@ -65,8 +65,8 @@ TEST(SceneDefaults, MinimalSceneGetsSectionDefaults) {
   EXPECT_DOUBLE_EQ(s.mesh.min_angle_deg, 20.7);
   EXPECT_TRUE(s.fracture.enabled);
   EXPECT_TRUE(s.fracture.relaxation);
-  EXPECT_EQ(s.fracture.criterion, FractureOptions::Criterion::Traction);
-  EXPECT_EQ(s.fracture.cut_every, FractureOptions::CutEvery::Frame);
+  EXPECT_EQ(s.fracture.criterion, FractureOptions::Criterion::Energy);
+  EXPECT_EQ(s.fracture.cut_every, FractureOptions::CutEvery::Substep);
   EXPECT_EQ(s.fracture.max_crack_speed, 0.0);
   EXPECT_DOUBLE_EQ(s.fracture.relaxation_radius, 0.0);
   EXPECT_DOUBLE_EQ(s.fracture.min_vertex_distance, 0.001);

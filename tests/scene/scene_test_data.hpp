@@ -50,7 +50,7 @@ inline nlohmann::json full_scene_json(const std::filesystem::path& dir) {
       "layer_gap": 0.0001, "spring_stiffness": 1e4, "spring_break": 1.5, "spring_limit": [0.7, 1.3]
     },
     "mesh": {"max_edge": 0.05, "min_edge": 0.005, "adaptive": false, "remesh": true, "coarsen": false,
-             "refine_fraction": 0.8,
+             "refine_fraction": 0.7,
              "gradation": 0.3, "min_angle_deg": 25,
              "refine": [{"circle": {"center": [0.5, 0.5], "radius": 0.1}}, {"box": [[0, 0], [0.2, 0.1]]}]},
     "fracture": {"enabled": false, "relaxation": false, "min_vertex_distance": 0.002, "snap_fraction": 0.1,

@@ -78,8 +78,10 @@ TEST(Examples, TheBallTearsThroughThePaperAndSlowsDoingIt) {
 // grips that part and turn, for its first 16 frames (0.53 s): the tear has started from the
 // notch in both layers, along paths of their own, and the layers have come apart along it.
 TEST(Examples, TheTwoLayerPaperTearsInBothLayersAndDelaminates) {
+  // Under "energy" the notch waits for Griffith's load: its cracks start at frame 13 and run
+  // through frames 22–30 (measured).
   const Scene scene =
-      load_scene(test::source_dir() / "scenes" / "paper_two_layer.json", {"time.frames=16"});
+      load_scene(test::source_dir() / "scenes" / "paper_two_layer.json", {"time.frames=26"});
   Simulation sim(scene);
   ASSERT_EQ(sim.model().num_layers(), 2);
   const int springs = static_cast<int>(sim.model().springs.size());
@@ -128,11 +130,12 @@ TEST(Examples, TheTwoLayerPaperTearsInBothLayersAndDelaminates) {
 }
 
 // scenes/refinement_comparison.json (paper Figure 3): a 1 m plate of about 2 K triangles with
-// a notch, pulled apart; RE_MESH refines ahead of the crack as it runs. Its first 34 frames,
-// and the size of its dense baseline.
+// a notch, pulled apart; RE_MESH refines ahead of the crack as it runs. Under "energy" the
+// notch first grows at frame 37 and the crack crosses the plate at frame 49 (measured). Its
+// first 50 frames, and the size of its dense baseline.
 TEST(Examples, TheRefinementComparisonRefinesAlongItsCrackAndItsBaselineIsDense) {
   const Scene scene =
-      load_scene(test::source_dir() / "scenes" / "refinement_comparison.json", {"time.frames=34"});
+      load_scene(test::source_dir() / "scenes" / "refinement_comparison.json", {"time.frames=50"});
   EXPECT_TRUE(scene.mesh.remesh);
   EXPECT_TRUE(scene.mesh.coarsen);
   Simulation sim(scene);

@@ -5,6 +5,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "lamina/fracture/fracture_criterion.hpp"
@@ -129,8 +130,12 @@ FrameStats run(Simulation& sim, int frames, int* cuts = nullptr) {
 class ModeI : public ::testing::TestWithParam<bool> {};
 
 TEST_P(ModeI, CrackRunsFromTheNotchTipPerpendicularToTheLoad) {
+  // Under the default "energy" the 3 cm notch waits for Griffith's load, σ_c =
+  // √(E·G_c/πa)/1.12 with G_c = σ_s²·4 cm/E: 0.58 of the strength, 2.0 % strain, which the
+  // grips reach at frame 12. The ramp ends at frame 15 with 2.5 %.
   PlateOptions o;
   o.pull_along_y = GetParam();
+  o.frames = 15;
   Simulation sim(test::scene_from(plate_scene(o)));
   int cuts = 0;
   const FrameStats last = run(sim, o.frames, &cuts);
@@ -147,15 +152,19 @@ INSTANTIATE_TEST_SUITE_P(Fracture, ModeI, ::testing::Values(true, false),
                          [](const auto& info) { return info.param ? "LoadAlongY" : "LoadAlongX"; });
 
 TEST(Fracture, NotchedPlateSceneTearsInOneCrackWhoseEveryCutSeparates) {
-  // The shipped Mode I scene: by frame 16 its crack has passed a vertex closer than the snap
-  // distance, where a cut from the tip used to snap back onto the crack and count 200 times a
-  // frame without splitting anything. run() checks that every counted cut splits a node.
+  // The shipped Mode I scene: its crack passes vertices closer than the snap distance, where
+  // a cut from the tip used to snap back onto the crack and count 200 times a frame without
+  // splitting anything. run() checks that every counted cut splits a node. The 8 cm notch
+  // waits for Griffith's load: it first grows at frame 28, 25 cuts by frame 31 (measured), and
+  // the crack crosses the plate at frame 33.
   Simulation sim(load_scene(test::source_dir() / "scenes" / "notched_plate.json"));
   int cuts = 0;
-  const FrameStats last = run(sim, 20, &cuts);
+  run(sim, 26, &cuts);
+  EXPECT_EQ(cuts, 0) << "below Griffith's load the notch does not grow";
+  const FrameStats last = run(sim, 5, &cuts);
   EXPECT_GT(cuts, 8) << "the plate must tear from its notch";
   EXPECT_LT(cuts, 100) << "one crack, one element per cut: far fewer than the cap";
-  EXPECT_EQ(last.fragments[0], 1) << "the crack has not crossed the plate by frame 20";
+  EXPECT_EQ(last.fragments[0], 1) << "the crack has not crossed the plate by frame 31";
   int vertices = 0;
   EXPECT_LT(degrees_between(crack_direction(sim.mesh(), &vertices), Vec2::UnitX()), 10.0);
 }
@@ -223,7 +232,7 @@ TEST(Fracture, ThresholdIsSharp) {
   ASSERT_LT(second, top * 0.99) << "the strongest node must stand out for this test";
   for (double factor : {1.005, 0.995}) {
     PlateOptions t = o;
-    t.fracture = "{}";
+    t.fracture = R"({"criterion": "traction", "cut_every": "frame"})";
     t.material = R"({"toughness": )" + std::to_string(toughness * top * factor) + "}";
     Simulation sim(test::scene_from(plate_scene(t)));
     const FrameStats st = sim.advance_frame();
@@ -245,15 +254,28 @@ TEST(Fracture, RelaxationKeepsTheSheetInFewPiecesWithoutItItShatters) {
   o.pull = 0.006;
   o.ramp = 0.3;
   o.frames = 10;
-  o.fracture = R"({"relaxation": true, "relaxation_radius": 0.012})";
+  o.fracture = R"({"criterion": "traction", "cut_every": "frame", "relaxation": true,
+                   "relaxation_radius": 0.012})";
   Simulation relaxed(test::scene_from(plate_scene(o)));
   const FrameStats a = run(relaxed, o.frames);
-  o.fracture = R"({"relaxation": false})";
+  o.fracture = R"({"criterion": "traction", "cut_every": "frame", "relaxation": false})";
   Simulation shattered(test::scene_from(plate_scene(o)));
   const FrameStats b = run(shattered, o.frames);
   EXPECT_LE(a.fragments[0], 4) << "relaxed";
   EXPECT_GE(b.fragments[0], 10) << "without relaxation";
   EXPECT_GT(b.fragments[0], 3 * a.fragments[0]);
+  // Under the defaults the loop runs after every substep: each run finds few nodes over
+  // threshold, and the dynamics carry the stress away between runs (measured: 58 cuts with
+  // relaxation, 95 without, the plate whole after both).
+  for (const char* relaxation : {"true", "false"}) {
+    o.fracture = std::string(R"({"relaxation": )") + relaxation + "}";
+    Simulation sim(test::scene_from(plate_scene(o)));
+    int cuts = 0;
+    const FrameStats d = run(sim, o.frames, &cuts);
+    std::printf("defaults, relaxation %s: %d cuts, %d pieces\n", relaxation, cuts, d.fragments[0]);
+    EXPECT_GT(cuts, 5) << relaxation;
+    EXPECT_LE(d.fragments[0], 4) << relaxation;
+  }
 }
 
 // solver.coarse_space: "auto" keeps the translations-only multigrid while the plate is whole
@@ -266,7 +288,7 @@ TEST(Fracture, ASheetInPiecesSolvesWithRotationsInTheCoarseLevels) {
   o.pull = 0.006;
   o.ramp = 0.3;
   o.frames = 6;
-  o.fracture = R"({"relaxation": false})";
+  o.fracture = R"({"criterion": "traction", "cut_every": "frame", "relaxation": false})";
   using C = SolverOptions::CoarseSpace;
   std::vector<FrameStats> runs[3];
   for (const C c : {C::Auto, C::Translations, C::Rotations}) {
@@ -303,8 +325,11 @@ TEST(Fracture, ASheetInPiecesSolvesWithRotationsInTheCoarseLevels) {
 }
 
 TEST(Fracture, TearingIsTheSameWithOneAndTwoThreadsAndAfterACheckpoint) {
+  // 4 % strain over 0.5 s: the notch reaches Griffith's load (2.0 %) near frame 8, so the
+  // checkpoint after frame 7 comes as its crack starts.
   PlateOptions o;
   o.frames = 12;
+  o.pull = 0.004;
   const Scene scene = test::scene_from(plate_scene(o));
   Points3 x1, x2;
   MaterialMesh m1;

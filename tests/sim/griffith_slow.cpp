@@ -190,12 +190,16 @@ TEST(UniformStrip, CracksAtItsStrengthOnCoarseAndFineMeshes) {
   const tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   for (double h : {0.02, 0.005}) {
     Simulation sim(test::scene_from(uniform_strip(h)));
-    double before = 0.0, stress = 0.0;
+    // A frame's handle force is its substeps' mean, about the force at mid-frame. The loop
+    // runs after every substep, so the first cut comes within its frame: the force then is
+    // the frame before's mean plus one frame's rise, give or take half of it (1.2 % of the
+    // strength).
+    double previous = 0.0, before = 0.0, stress = 0.0;
     while (sim.frame() < sim.scene().time.frames && stress == 0.0) {
       const FrameStats st = sim.advance_frame();
-      const double force = st.handle_forces.at(1).y();
-      if (st.new_cuts > 0) stress = 0.5 * (before + force) / (0.1 * kThickness);
-      before = force;
+      if (st.new_cuts > 0) stress = (2.0 * before - previous) / (0.1 * kThickness);
+      previous = before;
+      before = st.handle_forces.at(1).y();
     }
     ASSERT_GT(stress, 0.0) << "h = " << h << ": the strip did not crack";
     EXPECT_NEAR(stress / 60e3, 1.0, 0.05) << "h = " << h << ": " << stress << " Pa";

@@ -83,10 +83,11 @@ TEST(Layers, ALayerLyingOnAHeldLayerStaysOnItUnderGravity) {
 // Paper Figure 2b: a 0.2 m × 0.1 m sheet of two layers, notched 1 cm at the middle of its top
 // edge, layer 0 half as tough as layer 1. The top strips left and right of the notch are held
 // in both layers; `lift` moves the right one 8 cm out of the plane in 0.5 s (a tear, mode
-// III), `slide` 1 mm in-plane away from the notch (the control, below any threshold).
+// III), `slide` 1 mm in-plane away from the notch (the control, below any threshold). The
+// 15 frames are the lift's half second.
 Scene two_layer_tear(const std::string& translate) {
   return test::scene_from(R"({
-    "version": 1, "time": { "frames": 10 },
+    "version": 1, "time": { "frames": 15 },
     "materials": { "weak": { "toughness": 60 }, "strong": { "toughness": 120 } },
     "sheet": { "size": [0.2, 0.1], "notches": [[[0.1, 0.1], [0.1, 0.09]]],
                "layers": [ { "material": "weak" }, { "material": "strong" } ] },
@@ -108,6 +109,7 @@ const char* const kLifts[] = {"[0, 0, 0.07]", "[0, 0, 0.08]", "[0, 0, 0.09]", "[
 
 TEST(Layers, TwoLayersOfDifferentToughnessTearOutOfPlaneAlongDifferentEdges) {
   int broken_total = 0, near_total = 0;
+  int cuts_total[2] = {0, 0}, only_total[2] = {0, 0};
   for (const char* lift : kLifts) {
     SCOPED_TRACE(std::string("lift ") + lift);
     const Scene scene = two_layer_tear(lift);
@@ -115,10 +117,11 @@ TEST(Layers, TwoLayersOfDifferentToughnessTearOutOfPlaneAlongDifferentEdges) {
     const int springs = static_cast<int>(sim.model().springs.size());
     FrameStats last;
     for (int f = 0; f < scene.time.frames; ++f) last = sim.advance_frame();
-    // Both layers cracked beyond the notch (one edge at this size).
+    // Both layers cracked beyond the notch (one edge at this size). Under "energy" the strong
+    // layer, twice the toughness, takes four times the fracture energy: it tears less.
     ASSERT_EQ(last.cuts.size(), 2u);
-    EXPECT_GE(last.cuts[0], 10);
-    EXPECT_GE(last.cuts[1], 10);
+    EXPECT_GE(last.cuts[0], 5);
+    EXPECT_GE(last.cuts[1], 4);
     // Along different paths: many edges are cut in one layer only, each way.
     const MaterialMesh& m = sim.mesh();
     int only0 = 0, only1 = 0;
@@ -129,8 +132,12 @@ TEST(Layers, TwoLayersOfDifferentToughnessTearOutOfPlaneAlongDifferentEdges) {
       only1 += e.layer_mask == 2u;
       tear.push_back(0.5 * (m.X.row(e.va) + m.X.row(e.vb)).transpose());
     }
-    EXPECT_GE(only0, 5);
-    EXPECT_GE(only1, 5);
+    EXPECT_GE(only0, 2);
+    EXPECT_GE(only1, 2);
+    cuts_total[0] += last.cuts[0];
+    cuts_total[1] += last.cuts[1];
+    only_total[0] += only0;
+    only_total[1] += only1;
     // Springs broke, and along the tear.
     EXPECT_LE(last.springs_alive, springs - 10);
     int broken = 0, near_tear = 0;
@@ -151,9 +158,14 @@ TEST(Layers, TwoLayersOfDifferentToughnessTearOutOfPlaneAlongDifferentEdges) {
     broken_total += broken;
     near_total += near_tear;
   }
-  // Measured 585 of 656 (89 %; 80–97 % per lift). The others sit at the corners of the lifted
-  // handle, where the sheet kinks over its edge.
-  EXPECT_GE(near_total, 0.8 * broken_total);
+  // Measured over the four lifts: 71 and 50 cuts, 59 and 38 of them in one layer only.
+  EXPECT_GE(cuts_total[0], 40);
+  EXPECT_GE(cuts_total[1], 30);
+  EXPECT_GE(only_total[0], 25);
+  EXPECT_GE(only_total[1], 20);
+  // Measured 397 of 592 (67 %; 64–71 % per lift). The others sit at the corners of the lifted
+  // handle, where the sheet kinks over its edge once the lift is complete.
+  EXPECT_GE(near_total, 0.55 * broken_total);
 }
 
 // Two layers crack along nearby lines; each crack adds vertices where it crosses edges, and
@@ -199,11 +211,11 @@ TEST(Layers, SnappingToNearbyVerticesKeepsTwoLayersCracksFromLeavingSlivers) {
         "snap 0.25: %.2e m, %d faces, cuts %d/%d\n",
         lift, plain.shortest, plain.slivers, plain.cuts[0], plain.cuts[1], snapped.shortest,
         snapped.slivers, snapped.cuts[0], snapped.cuts[1]);
-    // Snapping still tears both layers beyond the 1 cm notch (several 7.5 mm elements; since
-    // relaxation also settles bending and springs, 9 to 45 cuts per layer over the lifts).
+    // Snapping still tears both layers beyond the 1 cm notch (one 7.5 mm element; 3 to 22
+    // cuts per layer over the lifts, measured).
     ASSERT_EQ(snapped.cuts.size(), 2u);
-    EXPECT_GE(snapped.cuts[0], 6);
-    EXPECT_GE(snapped.cuts[1], 6);
+    EXPECT_GE(snapped.cuts[0], 3);
+    EXPECT_GE(snapped.cuts[1], 3);
     slivers[0] += plain.slivers;
     slivers[1] += snapped.slivers;
     shortest[0] = std::min(shortest[0], plain.shortest);
@@ -211,9 +223,9 @@ TEST(Layers, SnappingToNearbyVerticesKeepsTwoLayersCracksFromLeavingSlivers) {
   }
   std::printf("faces under 10 deg over the four lifts: %d without snapping, %d with\n", slivers[0],
               slivers[1]);
-  // Measured 19 against 6 faces (one realisation alone can go either way), and a shortest
-  // edge of 1.01 mm against 1.04 mm (before relaxation took in bending and springs: 16
-  // against 9 faces, 0.43 mm against 1.02 mm).
+  // Measured under "energy" after every substep: 11 against 0 faces, and a shortest edge of
+  // 1.04 mm against 1.05 mm (under "traction" once a frame, with 10 frames of the lift: 19
+  // against 6 faces, 1.01 mm against 1.04 mm).
   EXPECT_LT(slivers[1], slivers[0]);
   EXPECT_GE(shortest[1], shortest[0]);
 }
@@ -240,6 +252,9 @@ TEST(Layers, BrokenSpringsStayBrokenThroughCutsRefinementAndCoarsening) {
   Scene scene = two_layer_tear("[0, 0, 0.09]");
   scene.mesh.remesh = true;
   scene.mesh.min_edge = 0.004;
+  // Seeding at half the threshold refines (and then coarsens) more of the sheet around the
+  // tear than the default 0.8 (40 vertices refined, 3 coarsened): more to carry springs across.
+  scene.mesh.refine_fraction = 0.5;
   scene.time.frames = 16;
   Simulation sim(scene);
   auto detached = [&sim] {
@@ -274,7 +289,8 @@ TEST(Layers, BrokenSpringsStayBrokenThroughCutsRefinementAndCoarsening) {
   EXPECT_GT(refined, 50);
   EXPECT_GT(coarsened, 5);
   EXPECT_GT(cuts, 10);
-  // Measured: 913 vertices refined, 11 coarsened, 262 cuts, 5 758 checks. The small sheet
+  // Measured under "traction" once a frame: 913 vertices refined, 11 coarsened, 262 cuts,
+  // 5 758 checks. The small sheet
   // stays loaded, so little of its refinement can go; tests/fracture/state_transfer_test.cpp
   // coarsens a delaminated sheet wholesale.
   EXPECT_GT(kept, 1000);  // vertex-frames that were detached and checked again

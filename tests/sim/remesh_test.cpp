@@ -20,8 +20,16 @@
 namespace lamina {
 namespace {
 
+/// The shipped notched plate with RE_MESH, torn under "traction" once a frame and seeding
+/// refinement at half the threshold: the setting these tests measured RE_MESH's mechanics in
+/// (refining, coarsening, replay) before "energy" became the default. Under "energy" the notch
+/// waits for frame 28; RE_MESH under the defaults is tested on refinement_comparison.json
+/// (examples_test.cpp).
 Scene remeshed_plate(int frames) {
   Scene s = load_scene(test::source_dir() / "scenes" / "notched_plate.json");
+  s.fracture.criterion = FractureOptions::Criterion::Traction;
+  s.fracture.cut_every = FractureOptions::CutEvery::Frame;
+  s.mesh.refine_fraction = 0.5;
   s.mesh.remesh = true;
   s.time.frames = frames;
   return s;

@@ -40,8 +40,9 @@ struct Material {
   double rayleigh_beta = 0.002;  ///< s, stiffness-proportional damping (see docs/dynamics.md)
   double air_drag = 0.999;       ///< γ: velocities are multiplied by it every substep
   std::optional<double> bending_stiffness;  ///< k_b in N·m; empty = "auto" from E, ν, d
-  /// Threshold of the fracture test: a line traction in N/m under fracture.criterion
-  /// "traction" (the default; docs/fracture.md), a force in N under "force".
+  /// Strength of the fracture test: a line traction in N/m under fracture.criterion
+  /// "energy" (the default, where no crack tip governs) and "traction" (docs/fracture.md), a
+  /// force in N under "force".
   double toughness = 15.0;
   Texture toughness_texture;
   /// G_c, J/m²: the energy a crack takes per unit area of new crack face (thickness × length).
@@ -120,7 +121,10 @@ struct MeshOptions {
   bool remesh = false;
   /// With remesh: also remove Steiner vertices where the field allows larger triangles again.
   bool coarsen = true;
-  double refine_fraction = 0.5;
+  /// Nodes whose fracture ratio is at least this seed refinement. Under "energy" a plate is
+  /// often stretched to over half its strength everywhere before its notch grows (a 4 cm
+  /// notch grows at 0.56 of it), so 0.5 refined whole sheets (docs/remeshing.md).
+  double refine_fraction = 0.8;
   double gradation = 0.5;  ///< dh/ds: how fast the size grows away from a crack tip
   double min_angle_deg = 20.7;
   /// Where the first mesh is already at min_edge, graded to max_edge around it as at notch
@@ -133,7 +137,7 @@ struct FractureOptions {
   /// What the separation tensor's eigenvalue is compared with (docs/fracture.md).
   enum class Criterion { Traction, Force, Energy };
   bool enabled = true;
-  Criterion criterion = Criterion::Traction;
+  Criterion criterion = Criterion::Energy;
   bool relaxation = true;
   double relaxation_radius = 0.0;      ///< m; 0 relaxes the nodes of the cut only (the paper)
   double min_vertex_distance = 0.001;  ///< m
@@ -145,7 +149,7 @@ struct FractureOptions {
   /// When the cut loop runs: after every substep (the frame rate is then only an output rate)
   /// or once after a frame's substeps (the paper's Algorithm 1).
   enum class CutEvery { Substep, Frame };
-  CutEvery cut_every = CutEvery::Frame;
+  CutEvery cut_every = CutEvery::Substep;
   /// How fast a crack tip may run, m/s: within one run of the cut loop a crack grows at most
   /// this speed times the time the run stands for. 0: the layer's Rayleigh wave speed.
   double max_crack_speed = 0.0;

@@ -344,7 +344,9 @@ SpecPtr<MeshOptions> mesh_spec() {
             "with remesh: remove refinement where the field allows larger triangles again "
             "(false: the mesh only grows, as in the paper)"),
       field("refine_fraction", &MeshOptions::refine_fraction, number(between(0, 1, true, false)),
-            "", "refine where the separation eigenvalue exceeds this fraction of toughness"),
+            "",
+            "refine where a node's fracture ratio (its separation eigenvalue over its "
+            "threshold, at a crack tip under \"energy\" √(G/G_c)) reaches this fraction"),
       field("gradation", &MeshOptions::gradation, number(above(0)), "",
             "dh/ds, how fast the size grows away from a crack tip"),
       field("min_angle_deg", &MeshOptions::min_angle_deg, number(between(0, 30, true, false)),
