@@ -63,6 +63,7 @@ TEST(SceneDefaults, MinimalSceneGetsSectionDefaults) {
   EXPECT_DOUBLE_EQ(s.mesh.max_edge, 0.04);
   EXPECT_DOUBLE_EQ(s.mesh.min_edge, 0.01);
   EXPECT_DOUBLE_EQ(s.mesh.min_angle_deg, 20.7);
+  EXPECT_DOUBLE_EQ(s.mesh.refine_fraction, 0.8);
   EXPECT_TRUE(s.fracture.enabled);
   EXPECT_TRUE(s.fracture.relaxation);
   EXPECT_EQ(s.fracture.criterion, FractureOptions::Criterion::Energy);
