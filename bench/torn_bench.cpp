@@ -1,5 +1,6 @@
-// The substep of a sheet that has torn, by stage: foil_tear after 30 frames and
-// paper_two_layer after 20 (both torn by then), resumed from a checkpoint taken there and run
+// The substep of a sheet that has torn, by stage: foil_tear after 40 frames (its crack most
+// of the way across) and paper_two_layer after 26 (2 + 2 pieces), under the defaults ("energy"
+// after every substep), resumed from a checkpoint taken there and run
 // for 5 frames with 2 threads. Prints, per substep (medians over the frames), the system's
 // assembly, the preconditioner's setup, PCG, strain limiting and contact in ms, PCG
 // iterations, and the cut loop per frame; and the same sheet's PCG iterations per substep over
@@ -29,7 +30,7 @@ struct TornCase {
   int torn_at;  ///< the frame the checkpoint is taken at
 };
 
-constexpr TornCase kCases[] = {{"foil_tear", 30}, {"paper_two_layer", 20}};
+constexpr TornCase kCases[] = {{"foil_tear", 40}, {"paper_two_layer", 26}};
 constexpr int kWholeFrames = 3;
 constexpr int kTimedFrames = 5;
 

@@ -45,7 +45,8 @@ TEST(PlainScenes, AStripTornByHandComesApartInTwo) {
   // Before the stress stiffness was on by default: 482 cuts, 183 pieces, the sheet's kinetic
   // energy up to 0.078 J. Measured under "traction" once a frame: 9 cuts, 2 pieces, at most
   // 1.0 mJ; under the defaults since 2026-12-24 ("energy" after every substep): 15 cuts, 2
-  // pieces, at most 1.6 mJ.
+  // pieces, at most 1.6 mJ. The crack that parts it now runs beside the fixed grip, not from
+  // the notch (docs/fracture.md, *The defaults*).
   Simulation sim(plain("strip_tear.json"));
   const Outcome o = run_plain(sim);
   EXPECT_EQ(o.last.fragments[0], 2);
@@ -132,9 +133,8 @@ TEST_P(PlainVariants, TearIntoAFewLargePieces) {
 // 2 + 2 (1.0000) as written, on 5 mm tips and torn in 0.5 s; the plate pulled apart 2 (1.0000)
 // over 1.5 s and 0.5 s; the over-stretched sheet 22, 9 on 5 mm elements and 23 over 3 s (the
 // six largest 0.9814, 0.9999, 0.9846). Not here because they fail (docs/fracture.md, *The
-// defaults*): the strip torn in 0.5 s breaks at the lifted grip's edge (3 pieces, a 13 %
-// piece falls), and the plate pulled apart on 4 mm tips stays joined by a strip its crack's
-// branch left.
+// defaults*): the strip torn in 0.5 s breaks beside its grips (3 pieces, a 13 % piece falls),
+// and the plate pulled apart on 4 mm tips stays joined by a strip its crack's branch left.
 INSTANTIATE_TEST_SUITE_P(
     PlainScenes, PlainVariants,
     ::testing::Values(Variant{"strip", "strip_tear.json", {}, 2, 2, 0.99},
