@@ -75,7 +75,7 @@ TEST(Examples, TheBallTearsThroughThePaperAndSlowsDoingIt) {
 }
 
 // scenes/paper_two_layer.json (paper Figure 6b): a 1 m two-layer paper sheet hanging from two
-// grips that part and turn, for its first 16 frames (0.53 s): the tear has started from the
+// grips that part and turn, for its first 26 frames (0.87 s): the tear has started from the
 // notch in both layers, along paths of their own, and the layers have come apart along it.
 TEST(Examples, TheTwoLayerPaperTearsInBothLayersAndDelaminates) {
   // Under "energy" the notch waits for Griffith's load: its cracks start at frame 13 and run
