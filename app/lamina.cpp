@@ -70,10 +70,10 @@ void print_ledger(const std::filesystem::path& stats) {
               f.handles, f.bodies, f.contact);
   std::printf(
       "  dissipated  %.4g J: fracture %.4g, damping %.4g, drag %.4g, integrator %.4g, "
-      "linearisation %.4g, strain limit %.4g, layer order %.4g, springs broken %.4g, "
-      "remesh %.4g\n",
+      "linearisation %.4g, strain limit %.4g, layer order %.4g, self-contact %.4g, "
+      "springs broken %.4g, remesh %.4g\n",
       f.dissipated(), f.fracture, f.damping, f.drag, f.integrator, f.linearisation, f.strain_limit,
-      f.layer_order, f.springs_broken, f.remesh);
+      f.layer_order, f.self_contact, f.springs_broken, f.remesh);
   // The balance against the work done, where work was done; else against what was spent.
   const bool worked = std::abs(f.work()) > 0.0;
   const double scale = worked ? std::abs(f.work()) : std::abs(f.dissipated());

@@ -28,7 +28,7 @@ struct Totals {
     return std::abs(f.handles) + std::abs(f.bodies) + std::abs(f.contact) + std::abs(f.fracture) +
            std::abs(f.damping) + std::abs(f.drag) + std::abs(f.integrator) +
            std::abs(f.linearisation) + std::abs(f.strain_limit) + std::abs(f.layer_order) +
-           std::abs(f.springs_broken) + std::abs(f.remesh);
+           std::abs(f.self_contact) + std::abs(f.springs_broken) + std::abs(f.remesh);
   }
 };
 

@@ -375,8 +375,9 @@ void check_stats_row(Report& r, const json& row, int line, const RunShape& shape
       ledger = ledger && e.contains(key) && is_real(e[key]);
     for (const char* key : {"handles", "bodies", "contact"})
       ledger = ledger && e.contains("work") && e["work"].contains(key) && is_real(e["work"][key]);
-    for (const char* key : {"fracture", "damping", "drag", "integrator", "linearisation",
-                            "strain_limit", "layer_order", "springs_broken", "remesh"})
+    for (const char* key :
+         {"fracture", "damping", "drag", "integrator", "linearisation", "strain_limit",
+          "layer_order", "self_contact", "springs_broken", "remesh"})
       ledger = ledger && e.contains("dissipated") && e["dissipated"].contains(key) &&
                is_real(e["dissipated"][key]);
   }

@@ -61,6 +61,7 @@ EnergyFlows& EnergyFlows::operator+=(const EnergyFlows& o) {
   linearisation += o.linearisation;
   strain_limit += o.strain_limit;
   layer_order += o.layer_order;
+  self_contact += o.self_contact;
   springs_broken += o.springs_broken;
   remesh += o.remesh;
   return *this;

@@ -47,12 +47,13 @@ struct EnergyFlows {
   double linearisation = 0.0;
   double strain_limit = 0.0;    ///< change the limiter's projections made, negated
   double layer_order = 0.0;     ///< change the layer-order swaps made, negated
+  double self_contact = 0.0;    ///< change self-contact's projections and impulses made, negated
   double springs_broken = 0.0;  ///< elastic energy of springs at the moment they broke
   double remesh = 0.0;          ///< change RE_MESH's state transfer made, negated
   double work() const { return handles + bodies + contact; }
   double dissipated() const {
     return fracture + damping + drag + integrator + linearisation + strain_limit + layer_order +
-           springs_broken + remesh;
+           self_contact + springs_broken + remesh;
   }
   EnergyFlows& operator+=(const EnergyFlows& o);
 };

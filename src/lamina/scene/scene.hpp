@@ -177,6 +177,18 @@ struct SolverOptions {
   CoarseSpace coarse_space = CoarseSpace::Translations;
 };
 
+/// Self-contact of the sheet (an addition to DESIGN §6.2; docs/dynamics.md, *Self-contact*):
+/// within a layer, and between layers where no spring holds them any more.
+struct ContactOptions {
+  /// Off by default until the suite's scenes are measured again with it (issue 35's note).
+  bool self = false;
+  /// The distance contact keeps around each layer's surface, m; empty ("auto"): half the
+  /// layer's thickness, so a sheet folded onto itself rests one thickness apart.
+  std::optional<double> thickness;
+  double friction = 0.3;  ///< Coulomb coefficient between the sheet's surfaces
+  int ccd_passes = 8;     ///< collision passes per substep before the impact-zone failsafe
+};
+
 struct TimeOptions {
   double fps = 30.0;
   int substeps = 10;
@@ -241,6 +253,7 @@ struct Scene {
   MeshOptions mesh;
   FractureOptions fracture;
   SolverOptions solver;
+  ContactOptions contact;
   std::vector<Handle> handles;
   std::vector<Obstacle> obstacles;
   Camera camera;

@@ -442,6 +442,28 @@ SpecPtr<SolverOptions> solver_spec() {
   return spec;
 }
 
+SpecPtr<ContactOptions> contact_spec() {
+  auto spec = std::make_shared<ObjectSpec<ContactOptions>>();
+  spec->name = "contact";
+  spec->doc =
+      "Self-contact of the sheet within a layer and between layers no longer held by springs "
+      "(lamina's addition to the paper; docs/dynamics.md).";
+  spec->fields = {
+      field("self", &ContactOptions::self, boolean(), "",
+            "keep the sheet from passing through itself: proximity, continuous collision "
+            "detection and an impact-zone failsafe every substep"),
+      field("thickness", &ContactOptions::thickness, number_or_auto(number(above(0))), "m",
+            "the distance contact keeps around each layer's surface; \"auto\": half the "
+            "layer's thickness, so a sheet folded onto itself rests one thickness apart "
+            "(between layers at most sheet.layer_gap)"),
+      field("friction", &ContactOptions::friction, number(at_least(0)), "",
+            "Coulomb coefficient between the sheet's surfaces"),
+      field("ccd_passes", &ContactOptions::ccd_passes, integer(between(0, 1000)), "",
+            "collision passes per substep before the impact-zone failsafe"),
+  };
+  return spec;
+}
+
 SpecPtr<TimeOptions> time_spec() {
   auto spec = std::make_shared<ObjectSpec<TimeOptions>>();
   spec->name = "time";
@@ -619,6 +641,7 @@ SpecPtr<Scene> scene_spec() {
       field("mesh", &Scene::mesh, object<MeshOptions>(mesh_spec()), "", "meshing"),
       field("fracture", &Scene::fracture, object<FractureOptions>(fracture_spec()), "", "tearing"),
       field("solver", &Scene::solver, object<SolverOptions>(solver_spec()), "", "integration"),
+      field("contact", &Scene::contact, object<ContactOptions>(contact_spec()), "", "self-contact"),
       field("handles", &Scene::handles, list(object<Handle>(handle_spec())), "",
             "parts of the sheet moved by keyframes"),
       field("obstacles", &Scene::obstacles, list(object<Obstacle>(obstacle_spec())), "",

@@ -15,7 +15,8 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
   j["stage_ms"] = {{"remesh", s.remesh_ms},
                    {"dynamics", s.dynamics_ms},
                    {"fracture", s.fracture_ms},
-                   {"output", s.output_ms}};
+                   {"output", s.output_ms},
+                   {"self_contact", s.self_contact_ms}};
   j["fracture_split_ms"] = {{"cut_loop", s.cut_loop_ms},
                             {"after_cuts", s.after_cuts_ms},
                             {"tests", s.tests_ms},
@@ -61,6 +62,7 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
                    {"linearisation", w.linearisation},
                    {"strain_limit", w.strain_limit},
                    {"layer_order", w.layer_order},
+                   {"self_contact", w.self_contact},
                    {"springs_broken", w.springs_broken},
                    {"remesh", w.remesh}}},
                  {"balance", s.energy_balance()}};
@@ -70,6 +72,14 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
   j["contacts"] = s.contacts;
   j["contact_limit_conflicts"] = s.contact_limit_conflicts;
   j["layer_swaps"] = s.layer_swaps;
+  const SelfContactReport& sc = s.self_contact;
+  j["self_contact"] = {{"candidates", sc.candidates},
+                       {"contacts", sc.contacts},
+                       {"ccd_hits", sc.ccd_hits},
+                       {"zones", sc.zones},
+                       {"unresolved", sc.unresolved}};
+  j["self_intersections"] = {{"within_layers", s.self_intersections.within_layers},
+                             {"across_layers", s.self_intersections.across_layers}};
   auto& hf = j["handle_forces"] = nlohmann::ordered_json::array();
   for (const Vec3& f : s.handle_forces) hf.push_back(vec(f));
   auto& ob = j["obstacles"] = nlohmann::ordered_json::array();

@@ -6,6 +6,8 @@
 #include "lamina/core/types.hpp"
 #include "lamina/fracture/cut_loop.hpp"
 #include "lamina/physics/energy_ledger.hpp"
+#include "lamina/physics/self_contact.hpp"
+#include "lamina/physics/self_intersection.hpp"
 
 namespace lamina {
 
@@ -20,6 +22,8 @@ struct FrameStats {
   double time = 0.0;
   double wall_ms = 0.0;
   double remesh_ms = 0.0, dynamics_ms = 0.0, fracture_ms = 0.0, output_ms = 0.0;
+  /// Self-contact after each substep's dynamics (its own stage, not part of dynamics_ms).
+  double self_contact_ms = 0.0;
   /// The fracture stage in two: the cut loop (cuts, local updates, tests, relaxation) and
   /// what follows it once per frame that cut (solver rebuild, strain limiting, contact).
   double cut_loop_ms = 0.0, after_cuts_ms = 0.0;
@@ -70,6 +74,10 @@ struct FrameStats {
   int contact_limit_conflicts = 0;
   /// Springs whose nodes the ordering rule swapped back, summed over the frame's substeps.
   int layer_swaps = 0;
+  /// What self-contact did, summed over the frame's substeps.
+  SelfContactReport self_contact;
+  /// Pairs of the sheet's triangles through each other at the frame's end.
+  SelfIntersections self_intersections;
 };
 
 /// The stats line as JSON (keys in the contract's order, numbers as computed).

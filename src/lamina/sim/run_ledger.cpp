@@ -39,6 +39,7 @@ RunLedger read_run_ledger(const std::filesystem::path& stats_jsonl) {
     f.linearisation = d.value("linearisation", 0.0);
     f.strain_limit = d.value("strain_limit", 0.0);
     f.layer_order = d.value("layer_order", 0.0);
+    f.self_contact = d.value("self_contact", 0.0);
     f.springs_broken = d.value("springs_broken", 0.0);
     f.remesh = d.value("remesh", 0.0);
     r.flows += f;

@@ -15,6 +15,7 @@
 #include "lamina/physics/energy_ledger.hpp"
 #include "lamina/physics/keyframes.hpp"
 #include "lamina/physics/layer_order.hpp"
+#include "lamina/physics/self_intersection.hpp"
 #include "lamina/physics/spring.hpp"
 #include "lamina/remesh/remesh_step.hpp"
 #include "lamina/scene/scene_io.hpp"
@@ -203,6 +204,39 @@ void Simulation::rebuild_solvers() {
   amg.smoothed = rotations;
   integrator_ = std::make_unique<Integrator>(sheet_.model, amg);
   limiter_ = std::make_unique<StrainLimiter>(sheet_.model, *integrator_);
+  contact_surface_stale_ = true;
+  contact_trees_.reset();
+}
+
+ContactSurface Simulation::build_contact_surface() const {
+  const SheetModel& model = sheet_.model;
+  std::vector<double> radius;
+  for (int l = 0; l < model.num_layers(); ++l)
+    radius.push_back(scene_.contact.thickness
+                         ? *scene_.contact.thickness
+                         : 0.5 * model.materials[static_cast<std::size_t>(l)].elastic.thickness);
+  return contact_surface(model, sheet_.mesh, sheet_.element_corners, radius,
+                         scene_.sheet.layer_gap);
+}
+
+void Simulation::self_contact(const Points3& x_start, double dt, FrameStats& stats) {
+  // The sheet moved from x_start to where the substep left it; that path is checked.
+  if (contact_surface_stale_) {
+    contact_surface_ = build_contact_surface();
+    contact_surface_stale_ = false;
+  }
+  mark_held_nodes(sheet_.model, contact_surface_);
+  SelfContactOptions options;
+  options.friction = scene_.contact.friction;
+  options.ccd_passes = scene_.contact.ccd_passes;
+  SelfContactReport report;
+  stats.energy_flows.self_contact -= energy_change_of([&] {
+    report =
+        resolve_self_contact(contact_surface_, contact_trees_, x_start, sheet_.state.x,
+                             sheet_.state.v, sheet_.model.mass, sheet_.held.pinned, dt, options);
+  });
+  stats.self_contact += report;
+  check_finite("self-contact");
 }
 
 ContactSheet Simulation::contact_sheet() {
@@ -239,8 +273,12 @@ std::optional<FrameStats> Simulation::advance_substep() {
   const double dt = scene_.time.dt();
   const double t0 = (frame_ * scene_.time.substeps + frame_substep_) * dt;
   auto t_stage = Clock::now();
+  const Points3 x_start = sheet_.state.x;
   substep(t0, dt, frame_stats_);
   frame_stats_.dynamics_ms += ms_since(t_stage);
+  t_stage = Clock::now();
+  if (scene_.contact.self) self_contact(x_start, dt, frame_stats_);
+  frame_stats_.self_contact_ms += ms_since(t_stage);
   t_stage = Clock::now();
   if (scene_.fracture.enabled && scene_.fracture.cut_every == FractureOptions::CutEvery::Substep)
     fracture_step(t0 + dt, frame_stats_);
@@ -501,6 +539,11 @@ void Simulation::measure_into(FrameStats& s) const {
       });
   s.elastic_energy = integrator_->elastic_energy(model, state.x);
   s.energy_end = energy_now();
+  // The check that self-contact held: triangles through each other now.
+  if (contact_surface_stale_)
+    s.self_intersections = count_self_intersections(build_contact_surface(), state.x);
+  else
+    s.self_intersections = count_self_intersections(contact_surface_, state.x);
   s.min_angle_deg = mesh.min_angle_deg();
   const Vec2 stretch = StrainLimiter::stretch_range(model, state.x);
   s.min_stretch = stretch.x();

@@ -17,8 +17,10 @@
 #include "lamina/mesh/layer_topology.hpp"
 #include "lamina/mesh/material_mesh.hpp"
 #include "lamina/physics/body_coupling.hpp"
+#include "lamina/physics/contact_surface.hpp"
 #include "lamina/physics/handles.hpp"
 #include "lamina/physics/integrator.hpp"
+#include "lamina/physics/self_contact.hpp"
 #include "lamina/physics/sheet_model.hpp"
 #include "lamina/physics/strain_limit.hpp"
 #include "lamina/scene/scene.hpp"
@@ -106,6 +108,10 @@ class Simulation {
   /// per obstacle how far the limiter moved it.
   std::vector<Vec3> limit_strain(double dt, const Points3& x_unlimited, const Points3& reaction,
                                  const BodyShares& shares, FrameStats& stats);
+  /// Self-contact over the substep from x_start (physics/self_contact.hpp).
+  void self_contact(const Points3& x_start, double dt, FrameStats& stats);
+  /// The contact surface of the sheet as it is now.
+  ContactSurface build_contact_surface() const;
   /// The cut loop (fracture/cut_loop.hpp) at time t, after a substep or a frame, with what is
   /// left of the frame's cuts, and if it cut, what follows.
   void fracture_step(double t, FrameStats& stats);
@@ -129,6 +135,10 @@ class Simulation {
   std::unique_ptr<StrainLimiter> limiter_;
   std::vector<ObstacleState> obstacles_;
   double contact_margin_ = 1e-3;
+  // Self-contact's view of the sheet, built again after a topology change, and its trees.
+  ContactSurface contact_surface_;
+  bool contact_surface_stale_ = true;
+  SelfContactTrees contact_trees_;
   int frame_ = 0;
   double time_ = 0.0;
   int substep_count_ = 0;
