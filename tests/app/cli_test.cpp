@@ -124,9 +124,10 @@ TEST(Cli, ValidatePrintsTheResolvedSceneAndSchemaListsSections) {
   EXPECT_EQ(schema, scene_schema());
   std::vector<std::string> keys;
   for (const auto& f : schema.at("fields")) keys.push_back(f.at("key").get<std::string>());
-  EXPECT_EQ(keys, (std::vector<std::string>{"version", "name", "seed", "time", "gravity",
-                                            "materials", "sheet", "mesh", "fracture", "solver",
-                                            "handles", "obstacles", "camera", "output"}));
+  EXPECT_EQ(keys,
+            (std::vector<std::string>{"version", "name", "seed", "time", "gravity", "materials",
+                                      "sheet", "mesh", "fracture", "solver", "contact", "handles",
+                                      "obstacles", "camera", "output"}));
   for (const auto& f : schema.at("fields")) {
     const std::string key = f.at("key");
     const std::string type = f.at("type");

@@ -103,7 +103,7 @@ TEST(SceneSchema, DefaultsInTheSchemaAreTheParsedDefaults) {
       if (f.at("key") == key) return f;
     throw std::runtime_error(key);
   };
-  for (const char* key : {"time", "mesh", "fracture", "solver", "output"})
+  for (const char* key : {"time", "mesh", "fracture", "solver", "contact", "output"})
     for (const json& f : section(key).at("fields"))
       EXPECT_EQ(f.at("default"), written.at(key).at(f.at("key").get<std::string>()))
           << key << "." << f.at("key");

@@ -59,6 +59,7 @@ inline nlohmann::json full_scene_json(const std::filesystem::path& dir) {
                  "relaxation_radius": 0.01},
     "solver": {"bending": "explicit", "coarse_space": "rotations", "pcg_tolerance": 1e-8, "pcg_max_iterations": 500,
                "strain_limit": [0.95, 1.05], "bend_limit_deg": 120, "strain_limit_iterations": 2, "stress_stiffness": false},
+    "contact": {"self": true, "thickness": 0.0004, "friction": 0.5, "ccd_passes": 3},
     "handles": [
       {"region": {"box": [[0, 0], [0.1, 1]]}, "layers": [0, 1],
        "keyframes": [{"t": 0, "translate": [0, 0, 0], "rotate_deg": [0, 0, 0]},
