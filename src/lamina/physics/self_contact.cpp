@@ -1,6 +1,7 @@
 #include "lamina/physics/self_contact.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -306,24 +307,35 @@ int find(std::vector<int>& parent, int n) {
 }
 
 /// Moves the zone's nodes rigidly from x0: with their mass-weighted mean displacement and
-/// the rotation their angular momentum about the centre of mass gives; a zone holding pinned
-/// nodes moves with their mean displacement instead.
+/// the rotation their angular momentum about the centre of mass gives. A zone holding pinned
+/// nodes moves with them instead: the rigid motion that best carries their start to their end
+/// (least squares, Kabsch), or their mean shift while they are fewer than three.
 void move_zone_rigidly(const std::vector<int>& zone, const std::vector<double>& mass,
                        const std::vector<char>& pinned, Motion& m) {
-  Vec3 pinned_shift = Vec3::Zero();
-  int pins = 0;
+  std::vector<int> pins;
   for (int n : zone)
-    if (pinned[static_cast<std::size_t>(n)]) {
-      pinned_shift += row(m.x, n) - row(m.x0, n);
-      ++pins;
+    if (pinned[static_cast<std::size_t>(n)]) pins.push_back(n);
+  if (!pins.empty()) {
+    Vec3 from = Vec3::Zero(), to = Vec3::Zero();
+    for (int n : pins) from += row(m.x0, n), to += row(m.x, n);
+    from /= static_cast<double>(pins.size());
+    to /= static_cast<double>(pins.size());
+    Mat3 R = Mat3::Identity();
+    if (pins.size() >= 3) {
+      Mat3 cov = Mat3::Zero();
+      for (int n : pins) cov += (row(m.x, n) - to) * (row(m.x0, n) - from).transpose();
+      const Eigen::JacobiSVD<Mat3> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      const double sign = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+      // Pins along a line fix no rotation about it; the smallest singular value then is 0.
+      if (svd.singularValues()(1) > 1e-12 * svd.singularValues()(0))
+        R = svd.matrixU() * Eigen::Vector3d(1.0, 1.0, sign).asDiagonal() *
+            svd.matrixV().transpose();
     }
-  if (pins > 0) {
-    pinned_shift /= pins;
     for (int n : zone) {
       if (pinned[static_cast<std::size_t>(n)]) continue;
-      const Vec3 to = row(m.x0, n) + pinned_shift;
-      m.v.row(n) = ((to - row(m.x0, n)) / m.dt).transpose();
-      m.x.row(n) = to.transpose();
+      const Vec3 end = to + R * (row(m.x0, n) - from);
+      m.v.row(n) = ((end - row(m.x0, n)) / m.dt).transpose();
+      m.x.row(n) = end.transpose();
     }
     return;
   }
