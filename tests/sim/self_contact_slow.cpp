@@ -66,7 +66,8 @@ TEST(SelfContact, ASheetFoldedOntoItselfRestsTwoContactThicknessesApart) {
     double best_d2 = 0.004 * 0.004;
     for (int m = 0; m < nn; ++m) {
       if (u_of(m) >= 0.25) continue;
-      const double d2 = (sim.state().x.row(n).head<2>() - sim.state().x.row(m).head<2>()).squaredNorm();
+      const double d2 =
+          (sim.state().x.row(n).head<2>() - sim.state().x.row(m).head<2>()).squaredNorm();
       if (d2 < best_d2) best = m, best_d2 = d2;
     }
     if (best >= 0) rise.push_back(sim.state().x(n, 2) - sim.state().x(best, 2));

@@ -325,7 +325,8 @@ void move_zone_rigidly(const std::vector<int>& zone, const std::vector<double>& 
       Mat3 cov = Mat3::Zero();
       for (int n : pins) cov += (row(m.x, n) - to) * (row(m.x0, n) - from).transpose();
       const Eigen::JacobiSVD<Mat3> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      const double sign = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+      const double sign =
+          (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
       // Pins along a line fix no rotation about it; the smallest singular value then is 0.
       if (svd.singularValues()(1) > 1e-12 * svd.singularValues()(0))
         R = svd.matrixU() * Eigen::Vector3d(1.0, 1.0, sign).asDiagonal() *
