@@ -9,10 +9,12 @@
 ///     meets on the way is stopped half a gap apart, inelastically, pass after pass;
 ///  3. the failsafe: pairs still meeting after those passes are merged into impact zones,
 ///     and each zone moves rigidly over the step (its linear and angular momentum kept), which
-///     cannot make two of its primitives cross; zones grow until nothing meets.
-/// Every correction of positions is a change of velocity by Δx/Δt as well, so the trajectory
-/// the next substep starts from is the one that was checked. Pairs are visited in one fixed
-/// order, so the result does not depend on the thread count.
+///     cannot make two of its primitives cross (a zone with pinned nodes follows the pins);
+///     zones grow until nothing meets.
+/// The proximity push moves positions only (a resting contact gains no velocity from it); a
+/// stop and a zone change velocities by Δx/Δt with their positions, so the path the next
+/// substep starts from is the one that was checked. Pairs are visited in one fixed order, so
+/// the result does not depend on the thread count.
 #include <vector>
 
 #include "lamina/core/types.hpp"
