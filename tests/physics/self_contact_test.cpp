@@ -23,30 +23,31 @@ Eigen::AlignedBox3d random_box(Rng& rng, double size) {
   return Eigen::AlignedBox3d(c - h, c + h);
 }
 
-TEST(BoxTree, QueriesAndOverlapsMatchBruteForceBeforeAndAfterARefit) {
+TEST(BoxTree, OverlapsMatchBruteForceBeforeAndAfterARefit) {
   Rng rng(5);
   std::vector<Eigen::AlignedBox3d> boxes;
   for (int i = 0; i < 700; ++i) boxes.push_back(random_box(rng, 0.04));
   BoxTree tree;
   tree.build(boxes);
   for (int round = 0; round < 2; ++round) {
-    for (int q = 0; q < 200; ++q) {
-      const Eigen::AlignedBox3d query = random_box(rng, 0.1);
-      std::vector<int> got, want;
-      tree.query(query, &got);
-      for (int i = 0; i < static_cast<int>(boxes.size()); ++i)
-        if (boxes[static_cast<std::size_t>(i)].intersects(query)) want.push_back(i);
-      ASSERT_EQ(got, want) << "round " << round << ", query " << q;
-    }
     std::vector<std::pair<int, int>> want_pairs;
     for (int i = 0; i < static_cast<int>(boxes.size()); ++i)
       for (int j = i + 1; j < static_cast<int>(boxes.size()); ++j)
         if (boxes[static_cast<std::size_t>(i)].intersects(boxes[static_cast<std::size_t>(j)]))
           want_pairs.emplace_back(i, j);
-    std::vector<std::pair<int, int>> got_pairs = tree.overlapping_pairs();
+    std::vector<std::pair<int, int>> got_pairs =
+        tree.overlapping_pairs([](int, int) { return true; });
     std::sort(got_pairs.begin(), got_pairs.end());
     ASSERT_EQ(got_pairs, want_pairs) << "round " << round;
     ASSERT_GT(want_pairs.size(), 50u);  // the test has pairs to find
+    // The filter is applied to the pairs, each once.
+    std::vector<std::pair<int, int>> odd =
+        tree.overlapping_pairs([](int i, int j) { return (i + j) % 2 == 1; });
+    std::sort(odd.begin(), odd.end());
+    std::vector<std::pair<int, int>> want_odd;
+    for (const auto& p : want_pairs)
+      if ((p.first + p.second) % 2 == 1) want_odd.push_back(p);
+    ASSERT_EQ(odd, want_odd) << "round " << round;
     // Every box moves: the tree keeps its shape and answers for the new boxes.
     for (Eigen::AlignedBox3d& b : boxes) b.translate(Vec3(rng.uniform(-0.3, 0.3), 0.1, -0.2));
     tree.refit(boxes);
@@ -174,7 +175,6 @@ struct TwoPatches {
                              3.0;
     s.layer_gap = radius;
     s.held.assign(8, 0);
-    s.in_contact.assign(8, 1);
     for (const auto& f : s.faces)
       for (int k = 0; k < 3; ++k)
         s.edges.push_back(

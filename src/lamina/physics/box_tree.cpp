@@ -2,16 +2,15 @@
 
 #include <algorithm>
 #include <numeric>
-
 #include <stdexcept>
 #include <string>
+
+#include "lamina/physics/median_split.hpp"
 
 namespace lamina {
 namespace {
 
 constexpr int kLeafSize = 4;
-/// A median split halves the range, so the depth is at most log2(|boxes|) + 1.
-constexpr int kStackSize = 128;
 
 }  // namespace
 
@@ -22,7 +21,7 @@ void BoxTree::build(const std::vector<Eigen::AlignedBox3d>& boxes) {
   order_.resize(static_cast<std::size_t>(n));
   std::iota(order_.begin(), order_.end(), 0);
   if (n == 0) return;
-  std::vector<Eigen::Vector3d> centre(static_cast<std::size_t>(n));
+  std::vector<Vec3> centre(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i)
     centre[static_cast<std::size_t>(i)] = boxes[static_cast<std::size_t>(i)].center();
   nodes_.reserve(static_cast<std::size_t>(2 * (n / kLeafSize + 1)));
@@ -30,7 +29,7 @@ void BoxTree::build(const std::vector<Eigen::AlignedBox3d>& boxes) {
 }
 
 int BoxTree::build_node(int begin, int end, const std::vector<Eigen::AlignedBox3d>& boxes,
-                        const std::vector<Eigen::Vector3d>& centre) {
+                        const std::vector<Vec3>& centre) {
   const int id = static_cast<int>(nodes_.size());
   nodes_.emplace_back();
   Eigen::AlignedBox3d box, centres;
@@ -43,16 +42,7 @@ int BoxTree::build_node(int begin, int end, const std::vector<Eigen::AlignedBox3
   nodes_[static_cast<std::size_t>(id)].begin = begin;
   nodes_[static_cast<std::size_t>(id)].end = end;
   if (end - begin <= kLeafSize) return id;
-  // Median split along the widest axis of the centres; the index breaks ties.
-  int axis = 0;
-  centres.sizes().maxCoeff(&axis);
-  const int mid = begin + (end - begin) / 2;
-  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                   [&](int a, int b) {
-                     const double ca = centre[static_cast<std::size_t>(a)][axis];
-                     const double cb = centre[static_cast<std::size_t>(b)][axis];
-                     return ca < cb || (ca == cb && a < b);
-                   });
+  const int mid = median_split(order_, begin, end, centre, centres);
   const int left = build_node(begin, mid, boxes, centre);
   const int right = build_node(mid, end, boxes, centre);
   nodes_[static_cast<std::size_t>(id)].left = left;
@@ -77,33 +67,6 @@ void BoxTree::refit(const std::vector<Eigen::AlignedBox3d>& boxes) {
       node.box.extend(nodes_[static_cast<std::size_t>(node.right)].box);
     }
   }
-}
-
-void BoxTree::query(const Eigen::AlignedBox3d& box, std::vector<int>* out) const {
-  if (nodes_.empty()) return;
-  const std::size_t first = out->size();
-  int stack[kStackSize];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& node = nodes_[static_cast<std::size_t>(stack[--top])];
-    if (!node.box.intersects(box)) continue;
-    if (node.left < 0) {
-      for (int i = node.begin; i < node.end; ++i) {
-        const int p = order_[static_cast<std::size_t>(i)];
-        if (boxes_[static_cast<std::size_t>(p)].intersects(box)) out->push_back(p);
-      }
-      continue;
-    }
-    stack[top++] = node.left;
-    stack[top++] = node.right;
-  }
-  // The order of the leaves is the tree's; the answer's is the primitives'.
-  std::sort(out->begin() + static_cast<std::ptrdiff_t>(first), out->end());
-}
-
-std::vector<std::pair<int, int>> BoxTree::overlapping_pairs() const {
-  return overlapping_pairs([](int, int) { return true; });
 }
 
 std::vector<std::pair<int, int>> BoxTree::node_pairs_to_descend() const {

@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "lamina/core/types.hpp"
+
 namespace lamina {
 
 class BoxTree {
@@ -20,15 +22,12 @@ class BoxTree {
   /// Recomputes every node's box from `boxes`, which must hold as many boxes as the build.
   void refit(const std::vector<Eigen::AlignedBox3d>& boxes);
   int size() const { return static_cast<int>(order_.size()); }
-  /// Appends, in ascending order, every primitive whose box overlaps `box`.
-  void query(const Eigen::AlignedBox3d& box, std::vector<int>* out) const;
   /// Every pair (i, j), i < j, of primitives whose boxes overlap and for which keep(i, j)
   /// holds, in an order that depends only on the boxes the tree was built from: the tree is
   /// descended against itself, so a region is visited once for all the primitives in it;
   /// the descent is shared between threads.
   template <class Keep>
   std::vector<std::pair<int, int>> overlapping_pairs(const Keep& keep) const;
-  std::vector<std::pair<int, int>> overlapping_pairs() const;
 
  private:
   struct Node {
@@ -45,7 +44,7 @@ class BoxTree {
   /// Whether the descent of (a, b) opens a (else b).
   bool opens_first(int a, int b) const;
   int build_node(int begin, int end, const std::vector<Eigen::AlignedBox3d>& boxes,
-                 const std::vector<Eigen::Vector3d>& centre);
+                 const std::vector<Vec3>& centre);
 
   std::vector<Node> nodes_;
   std::vector<Eigen::AlignedBox3d> boxes_;  ///< the primitives' boxes of the last build or refit

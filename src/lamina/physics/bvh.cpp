@@ -4,6 +4,7 @@
 #include <array>
 #include <numeric>
 
+#include "lamina/physics/median_split.hpp"
 #include "lamina/physics/segment_triangle.hpp"
 
 namespace lamina {
@@ -74,19 +75,7 @@ int TriangleBvh::build(int begin, int end, const std::vector<Vec3>& centroid, do
     return id;
   }
 
-  // Median split along the widest axis of the centroids; the index breaks ties so the
-  // tree is the same on every platform.
-  int axis = 0;
-  const Vec3 extent = centres.sizes();
-  for (int i = 1; i < 3; ++i)
-    if (extent[i] > extent[axis]) axis = i;
-  const int mid = begin + (end - begin) / 2;
-  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                   [&](int l, int r) {
-                     const double cl = centroid[static_cast<std::size_t>(l)][axis];
-                     const double cr = centroid[static_cast<std::size_t>(r)][axis];
-                     return cl < cr || (cl == cr && l < r);
-                   });
+  const int mid = median_split(order_, begin, end, centroid, centres);
   const int left = build(begin, mid, centroid, pad);
   const int right = build(mid, end, centroid, pad);
   nodes_[static_cast<std::size_t>(id)].left = left;

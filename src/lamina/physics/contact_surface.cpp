@@ -92,7 +92,6 @@ ContactSurface contact_surface(const SheetModel& model, const MaterialMesh& mesh
         layer_radius[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(i)])];
   }
   // Edges, each once, and each face's reach.
-  s.in_contact.assign(static_cast<std::size_t>(n), 0);
   s.face_reach.resize(faces.size());
   s.face_centre.resize(static_cast<Eigen::Index>(faces.size()), 2);
   s.edges.reserve(3 * faces.size());
@@ -101,7 +100,6 @@ ContactSurface contact_surface(const SheetModel& model, const MaterialMesh& mesh
     for (int k = 0; k < 3; ++k) {
       const int a = faces[f][static_cast<std::size_t>(k)];
       const int b = faces[f][static_cast<std::size_t>((k + 1) % 3)];
-      s.in_contact[static_cast<std::size_t>(a)] = 1;
       s.edges.push_back({std::min(a, b), std::max(a, b)});
       reach = std::max(reach, (s.node_uv.row(a) - s.node_uv.row(b)).norm());
     }

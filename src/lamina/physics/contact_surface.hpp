@@ -27,7 +27,6 @@ struct ContactSurface {
   double layer_gap = 0.0;           ///< the layers' rest distance, m
   /// |N| whether an alive spring holds the node to another layer; mark_held_nodes sets it.
   std::vector<char> held;
-  std::vector<char> in_contact;  ///< |N| whether the node is on any face (not an isolated node)
 
   int num_nodes() const { return static_cast<int>(node_layer.size()); }
   /// The distance two nodes' surfaces keep: the sum of their radii within a layer; between

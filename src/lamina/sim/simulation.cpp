@@ -208,6 +208,12 @@ void Simulation::rebuild_solvers() {
   contact_trees_.reset();
 }
 
+void Simulation::refresh_contact_surface() {
+  if (!contact_surface_stale_) return;
+  contact_surface_ = build_contact_surface();
+  contact_surface_stale_ = false;
+}
+
 ContactSurface Simulation::build_contact_surface() const {
   const SheetModel& model = sheet_.model;
   std::vector<double> radius;
@@ -221,10 +227,7 @@ ContactSurface Simulation::build_contact_surface() const {
 
 void Simulation::self_contact(const Points3& x_start, double dt, FrameStats& stats) {
   // The sheet moved from x_start to where the substep left it; that path is checked.
-  if (contact_surface_stale_) {
-    contact_surface_ = build_contact_surface();
-    contact_surface_stale_ = false;
-  }
+  refresh_contact_surface();
   mark_held_nodes(sheet_.model, contact_surface_);
   SelfContactOptions options;
   options.friction = scene_.contact.friction;
@@ -273,8 +276,9 @@ std::optional<FrameStats> Simulation::advance_substep() {
   const double dt = scene_.time.dt();
   const double t0 = (frame_ * scene_.time.substeps + frame_substep_) * dt;
   auto t_stage = Clock::now();
+  // Where the substep starts: the bodies and self-contact follow the sheet's path from it.
   const Points3 x_start = sheet_.state.x;
-  substep(t0, dt, frame_stats_);
+  substep(t0, dt, x_start, frame_stats_);
   frame_stats_.dynamics_ms += ms_since(t_stage);
   t_stage = Clock::now();
   if (scene_.contact.self) self_contact(x_start, dt, frame_stats_);
@@ -325,6 +329,8 @@ FrameStats Simulation::finish_frame() {
     fracture_step(time_, stats);
   stats.fracture_ms += ms_since(t_stage);
   stats.after_cuts_ms = std::max(0.0, stats.fracture_ms - stats.cut_loop_ms);
+  // The frame's self-intersection count reads the contact surface, built once per topology.
+  refresh_contact_surface();
   measure_into(stats);
   stats.wall_ms = ms_since(frame_clock_);
   return stats;
@@ -342,7 +348,7 @@ void Simulation::remesh_step(FrameStats& stats) {
   stats.energy_flows.remesh += stats.energy_start.total() - energy_now().total();
 }
 
-void Simulation::substep(double t0, double dt, FrameStats& stats) {
+void Simulation::substep(double t0, double dt, const Points3& x_start, FrameStats& stats) {
   const double t1 = t0 + dt;
   SheetData& sheet = sheet_;
   ContactSheet contact = contact_sheet();
@@ -352,7 +358,6 @@ void Simulation::substep(double t0, double dt, FrameStats& stats) {
   // the strain limiter push back on the whole body, not on a few grams of sheet.
   BodyShares shares = body_shares(scene_.obstacles, obstacles_, contact);
   // Implicit membrane, springs, damping, gravity (and bending unless explicit).
-  const Points3 x_start = sheet.state.x;
   Points3 reaction;
   solve_dynamics(dt, target, shares, reaction, stats);
   // Dynamic bodies move first and push the sheet out where they end, so that the limiter

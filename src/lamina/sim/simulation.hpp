@@ -99,8 +99,9 @@ class Simulation {
   ContactSheet contact_sheet();
   /// RE_MESH at the start of a frame (remesh/remesh_step.hpp), solvers rebuilt if it changed.
   void remesh_step(FrameStats& stats);
-  /// One substep of Δt from t0: dynamics, bodies, strain limiting, contact, layers, springs.
-  void substep(double t0, double dt, FrameStats& stats);
+  /// One substep of Δt from t0, the sheet at x_start: dynamics, bodies, strain limiting,
+  /// contact, layers, springs.
+  void substep(double t0, double dt, const Points3& x_start, FrameStats& stats);
   /// The velocity solve of a substep towards the handles' targets; fills `reaction`.
   void solve_dynamics(double dt, const Points3& target, BodyShares& shares, Points3& reaction,
                       FrameStats& stats);
@@ -112,6 +113,8 @@ class Simulation {
   void self_contact(const Points3& x_start, double dt, FrameStats& stats);
   /// The contact surface of the sheet as it is now.
   ContactSurface build_contact_surface() const;
+  /// contact_surface_ built again if a topology change made it stale.
+  void refresh_contact_surface();
   /// The cut loop (fracture/cut_loop.hpp) at time t, after a substep or a frame, with what is
   /// left of the frame's cuts, and if it cut, what follows.
   void fracture_step(double t, FrameStats& stats);
