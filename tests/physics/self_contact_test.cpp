@@ -11,6 +11,7 @@
 #include "lamina/core/rng.hpp"
 #include "lamina/physics/box_tree.hpp"
 #include "lamina/physics/ccd.hpp"
+#include "lamina/physics/contact_surface.hpp"
 #include "lamina/physics/edge_edge_distance.hpp"
 #include "lamina/physics/self_intersection.hpp"
 
@@ -174,6 +175,7 @@ struct TwoPatches {
                               s.node_uv.row(s.faces[static_cast<std::size_t>(f)][2])) /
                              3.0;
     s.layer_gap = radius;
+    s.on_cut.assign(8, 0);
     s.held.assign(8, 0);
     for (const auto& f : s.faces)
       for (int k = 0; k < 3; ++k)
@@ -229,7 +231,7 @@ SelfContactReport throw_down(TwoPatches& p, double speed, double dt, int ccd_pas
   SelfContactTrees trees;
   SelfContactOptions options;
   options.ccd_passes = ccd_passes;
-  return resolve_self_contact(p.surface, trees, x0, p.x, p.v, p.mass, p.pinned, dt, options);
+  return resolve_self_contact(p.surface, trees, x0, p.x, p.v, p.mass, p.pinned, {}, dt, options);
 }
 
 TEST(SelfContact, AFlapThrownThroughTheSheetInOneStepIsStoppedOnItsSide) {
@@ -284,7 +286,7 @@ TEST(SelfContact, AFlapPressedCloserThanItsGapRestsAtTheGap) {
   for (int n = 4; n < 8; ++n) p.v.row(n) = Eigen::RowVector3d(0, 0, -0.01);
   SelfContactTrees trees;
   const SelfContactReport rep =
-      resolve_self_contact(p.surface, trees, x0, p.x, p.v, p.mass, p.pinned, 1e-3, {});
+      resolve_self_contact(p.surface, trees, x0, p.x, p.v, p.mass, p.pinned, {}, 1e-3, {});
   EXPECT_GT(rep.contacts, 0);
   EXPECT_EQ(rep.ccd_hits, 0);
   for (int n = 4; n < 8; ++n) {
@@ -305,7 +307,7 @@ TEST(SelfContact, FrictionTakesMuTimesTheNormalImpulseFromASlidingFlap) {
     SelfContactTrees trees;
     SelfContactOptions options;
     options.friction = mu;
-    resolve_self_contact(p.surface, trees, x0, p.x, p.v, p.mass, p.pinned, 1e-3, options);
+    resolve_self_contact(p.surface, trees, x0, p.x, p.v, p.mass, p.pinned, {}, 1e-3, options);
     // Sliding faster than μ·0.1 loses exactly μ·0.1; slower, it stops.
     const double want = slide > mu * 0.1 ? slide - mu * 0.1 : 0.0;
     for (int n = 4; n < 8; ++n) {
@@ -313,6 +315,65 @@ TEST(SelfContact, FrictionTakesMuTimesTheNormalImpulseFromASlidingFlap) {
       EXPECT_NEAR(p.v(n, 2), 0.0, 1e-12) << slide << ", node " << n;
     }
   }
+}
+
+TEST(SelfContact, NodesABodyPlacedStayWhereItPutThemAndTheFlapMakesRoom) {
+  // The flap thrown through the lower patch as before, but the lower patch's nodes were
+  // carried there by a body: the flap alone is stopped, above them; they do not move.
+  const double r = 1e-4, dt = 1.0 / 300.0;
+  for (const bool placed : {false, true}) {
+    TwoPatches p(0.0, 0.01, r);
+    const Points3 x0 = p.x;
+    for (int n = 4; n < 8; ++n) {
+      p.v.row(n) = Eigen::RowVector3d(0, 0, -10.0);
+      p.x.row(n) += dt * p.v.row(n);
+    }
+    std::vector<char> on_bodies(8, 0);
+    for (int n = 0; n < 4; ++n) on_bodies[static_cast<std::size_t>(n)] = placed ? 1 : 0;
+    SelfContactTrees trees;
+    const SelfContactReport rep =
+        resolve_self_contact(p.surface, trees, x0, p.x, p.v, p.mass, p.pinned, on_bodies, dt, {});
+    EXPECT_GT(rep.ccd_hits, 0) << placed;
+    EXPECT_FALSE(p.crossing()) << placed;
+    double lower_moved = 0.0;
+    for (int n = 0; n < 4; ++n) lower_moved = std::max(lower_moved, std::abs(p.x(n, 2)));
+    if (placed) {
+      EXPECT_EQ(lower_moved, 0.0);
+      // Stopped half a gap above the patch, or farther, and no longer approaching it.
+      for (int n = 4; n < 8; ++n) {
+        EXPECT_GE(p.x(n, 2), 0.5 * 2 * r - 1e-12) << n;
+        EXPECT_GE(p.v(n, 2), -1e-9) << n;
+      }
+    } else {
+      EXPECT_GT(lower_moved, 1e-3);  // free, the lower patch takes its share (equal masses)
+    }
+  }
+}
+
+TEST(SelfContactSurface, PairsWithinOneEdgeOfACutAreTheMembranesNotContacts) {
+  // A strip of two triangles cut along x = 1 into two squares of 1 × 1 (material), each its
+  // own two faces; nodes 1 and 4, 2 and 7 are the two lips' copies of one material point.
+  SheetModel model;
+  model.node_layer.assign(8, 0);
+  model.node_vertex = {0, 1, 2, 3, 4, 5, 6, 7};
+  MaterialMesh mesh;
+  mesh.X.resize(8, 2);
+  mesh.X << 0, 0, 1, 0, 1, 1, 0, 1,  // left square
+      1, 0, 2, 0, 2, 1, 1, 1;        // right square, its left side on the cut
+  const std::vector<std::array<int, 3>> faces = {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}, {4, 6, 7}};
+  const ContactSurface s = contact_surface(model, mesh, faces, {1e-3}, 1e-3);
+  EXPECT_EQ(s.on_cut, std::vector<char>({0, 1, 1, 0, 1, 0, 0, 1}));
+  // Node 3 (0, 1) is 1 from face {4, 6, 7} in material space, within its longest edge
+  // (√2): with cut nodes on the face, a neighbour. Node 0 against it too (1 from (1, 0)).
+  EXPECT_FALSE(vertex_face_pair(s, 3, 3));
+  EXPECT_FALSE(vertex_face_pair(s, 0, 3));
+  // Without the cut (no copies), the same distances are contacts: only two gaps exclude.
+  mesh.X.row(4) << 1.0 + 1e-9, 0;
+  mesh.X.row(7) << 1.0 + 1e-9, 1;
+  const ContactSurface whole = contact_surface(model, mesh, faces, {1e-3}, 1e-3);
+  EXPECT_EQ(whole.on_cut, std::vector<char>(8, 0));
+  EXPECT_TRUE(vertex_face_pair(whole, 3, 3));
+  EXPECT_TRUE(vertex_face_pair(whole, 0, 3));
 }
 
 }  // namespace

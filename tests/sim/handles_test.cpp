@@ -15,10 +15,13 @@ namespace {
 // drag, so that free fall is exactly backward Euler's: after n steps z = ½ g Δt² n(n + 1).
 // Gravity points from the held layer to the free one (`gravity_z` < 0 for layer 0 held, > 0
 // for layer 1 held): the free layer falls away from the held one instead of through it,
-// which the layer ordering rule would stop (docs/layers.md).
+// which the layer ordering rule would stop (docs/layers.md). Self-contact is off: the held
+// layer, undamped, ripples with bending waves that reach the free layer 0.15 mm away (measured:
+// within 0.068 mm by frame 2), and contact pushing them apart is right but no free fall.
 Scene two_layer_scene(const std::string& layers, double gravity_z = -9.81) {
   return test::scene_from(R"({
     "version": 1, "fracture": { "enabled": false }, "time": { "frames": 5 },
+    "contact": { "self": false },
     "gravity": [0, 0, )" + std::to_string(gravity_z) +
                           R"(],
     "materials": { "paper": { "rayleigh_alpha": 0, "air_drag": 1 } },

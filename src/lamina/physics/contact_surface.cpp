@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 namespace lamina {
 namespace {
@@ -37,7 +38,11 @@ double segment_segment2(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2&
                    point_segment2(d, a, b)});
 }
 
-/// Within a layer, primitives closer than this many gaps in material space are not contacts.
+/// Within a layer, primitives closer in material space than this many gaps are neighbours,
+/// not contacts: a plate thicker than its triangles would otherwise push itself apart. Where
+/// one lies on a cut, so are primitives closer than the longest edge among them: the
+/// triangles at a crack's tip, small and crumpled, with the lips they just left at zero
+/// distance, are the membrane's to hold; stopping their paths there only stretched the tip.
 constexpr double kRestExclusion = 2.0;
 
 bool shares_node(const std::array<int, 3>& f, int n) { return f[0] == n || f[1] == n || f[2] == n; }
@@ -82,6 +87,7 @@ ContactSurface contact_surface(const SheetModel& model, const MaterialMesh& mesh
     vertex_point[static_cast<std::size_t>(v)] = points;
   }
   s.node_point.resize(static_cast<std::size_t>(n));
+  s.on_cut.assign(static_cast<std::size_t>(n), 0);
   s.node_uv.resize(n, 2);
   s.node_radius.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
@@ -90,6 +96,23 @@ ContactSurface contact_surface(const SheetModel& model, const MaterialMesh& mesh
     s.node_uv.row(i) = mesh.X.row(v);
     s.node_radius[static_cast<std::size_t>(i)] =
         layer_radius[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(i)])];
+  }
+  {
+    std::vector<std::pair<int, int>> layer_point(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i)
+      layer_point[static_cast<std::size_t>(i)] = {model.node_layer[static_cast<std::size_t>(i)],
+                                                  s.node_point[static_cast<std::size_t>(i)]};
+    std::vector<int> order(static_cast<std::size_t>(n));
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      return layer_point[static_cast<std::size_t>(a)] < layer_point[static_cast<std::size_t>(b)];
+    });
+    for (int k = 1; k < n; ++k) {
+      const int a = order[static_cast<std::size_t>(k - 1)], b = order[static_cast<std::size_t>(k)];
+      if (layer_point[static_cast<std::size_t>(a)] != layer_point[static_cast<std::size_t>(b)])
+        continue;
+      s.on_cut[static_cast<std::size_t>(a)] = s.on_cut[static_cast<std::size_t>(b)] = 1;
+    }
   }
   // Edges, each once, and each face's reach.
   s.face_reach.resize(faces.size());
@@ -142,9 +165,10 @@ bool vertex_face_pair(const ContactSurface& s, int n, int f) {
     const int p = s.node_point[static_cast<std::size_t>(n)];
     for (int c : face)
       if (s.node_point[static_cast<std::size_t>(c)] == p) return false;
-    // Points of one layer closer in material space than twice their gap are neighbours, not
-    // contacts: a plate thicker than its triangles would otherwise push itself apart.
-    const double near = kRestExclusion * s.gap(n, face[0]);
+    bool cut = s.on_cut[static_cast<std::size_t>(n)] != 0;
+    for (int c : face) cut = cut || s.on_cut[static_cast<std::size_t>(c)] != 0;
+    const double near = std::max(kRestExclusion * s.gap(n, face[0]),
+                                 cut ? s.face_reach[static_cast<std::size_t>(f)] : 0.0);
     return point_triangle2(s.node_uv.row(n), s.node_uv.row(face[0]), s.node_uv.row(face[1]),
                            s.node_uv.row(face[2])) >= near * near;
   }
@@ -168,7 +192,12 @@ bool edge_edge_pair(const ContactSurface& s, int e, int g) {
       for (int j : b)
         if (s.node_point[static_cast<std::size_t>(i)] == s.node_point[static_cast<std::size_t>(j)])
           return false;
-    const double near = kRestExclusion * s.gap(a[0], b[0]);
+    bool cut = false;
+    for (int i : {a[0], a[1], b[0], b[1]}) cut = cut || s.on_cut[static_cast<std::size_t>(i)] != 0;
+    const double near = std::max(kRestExclusion * s.gap(a[0], b[0]),
+                                 cut ? std::max((s.node_uv.row(a[0]) - s.node_uv.row(a[1])).norm(),
+                                                (s.node_uv.row(b[0]) - s.node_uv.row(b[1])).norm())
+                                     : 0.0);
     return segment_segment2(s.node_uv.row(a[0]), s.node_uv.row(a[1]), s.node_uv.row(b[0]),
                             s.node_uv.row(b[1])) >= near * near;
   }

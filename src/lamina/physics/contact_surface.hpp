@@ -20,6 +20,8 @@ struct ContactSurface {
   /// |N| material point: nodes of one layer whose material vertices coincide (the two lips
   /// of a cut) share it.
   std::vector<int> node_point;
+  /// |N| whether the node lies on a cut: another node of its layer shares its material point.
+  std::vector<char> on_cut;
   Points2 node_uv;                  ///< |N|×2 material coordinates
   std::vector<double> node_radius;  ///< |N| the distance contact keeps around the node's surface, m
   std::vector<double> face_reach;   ///< |T| the face's longest material edge, m
@@ -46,7 +48,9 @@ void mark_held_nodes(const SheetModel& model, ContactSurface& surface);
 
 /// Whether node n and face f can be in contact: not if n is a corner of f; in one layer, not
 /// if n lies at a corner's material point (the other lip of a cut) or within two gaps of
-/// the face in material space (neighbours, however thick the layer); across layers, not
+/// the face in material space (neighbours, however thick the layer), nor, where one of them
+/// lies on a cut, within the face's longest edge (the crumpled triangles at a crack's tip,
+/// which the membrane holds, not contact); across layers, not
 /// if springs hold them there, within the face's reach in material space.
 bool vertex_face_pair(const ContactSurface& surface, int n, int f);
 /// The same for edges e and g.

@@ -71,23 +71,38 @@ Vec3 relative(const Points3& x, const Pair& p, const std::array<double, 4>& w) {
   return r;
 }
 
-/// The sheet as the contact moves it: positions, velocities, inverse masses, the step.
+/// The sheet as the contact moves it: positions, velocities, inverse masses, the step. Nodes
+/// a body placed have inverse mass 0 in `inv_mass` and their own in `inv_mass_free`: a pair
+/// moves them only when nothing else of it can move.
 struct Motion {
   const Points3& x0;
   Points3& x;
   Points3& v;
   std::vector<double> inv_mass;
+  std::vector<double> inv_mass_free;
   double dt;
   double friction;
 };
 
-/// Σ w_k² / m_k: the pair's inverse mass along its normal; 0 when nothing can move.
-double pair_inverse_mass(const Motion& m, const Pair& p, const std::array<double, 4>& w) {
+/// Σ w_k² / m_k over `inv`: the pair's inverse mass along its normal.
+double pair_inverse_mass(const std::vector<double>& inv, const Pair& p,
+                         const std::array<double, 4>& w) {
   double W = 0.0;
   for (int k = 0; k < 4; ++k)
     W += w[static_cast<std::size_t>(k)] * w[static_cast<std::size_t>(k)] *
-         m.inv_mass[static_cast<std::size_t>(p.nodes[static_cast<std::size_t>(k)])];
+         inv[static_cast<std::size_t>(p.nodes[static_cast<std::size_t>(k)])];
   return W;
+}
+
+/// The inverse masses pair p moves by: with bodies' nodes held, unless that holds all of it.
+const std::vector<double>& moving_masses(const Motion& m, const Pair& p,
+                                         const std::array<double, 4>& w) {
+  return pair_inverse_mass(m.inv_mass, p, w) > 0.0 ? m.inv_mass : m.inv_mass_free;
+}
+
+/// The pair's inverse mass along its normal; 0 when nothing can move.
+double pair_inverse_mass(const Motion& m, const Pair& p, const std::array<double, 4>& w) {
+  return pair_inverse_mass(moving_masses(m, p, w), p, w);
 }
 
 /// Moves the pair's separation along n by `push` (positions, and velocities by push/Δt if
@@ -95,12 +110,12 @@ double pair_inverse_mass(const Motion& m, const Pair& p, const std::array<double
 /// applies Coulomb friction for the impulse that took.
 void separate(Motion& m, const Pair& p, const std::array<double, 4>& w, const Vec3& n, double push,
               bool as_velocity) {
-  const double W = pair_inverse_mass(m, p, w);
+  const std::vector<double>& inv = moving_masses(m, p, w);
+  const double W = pair_inverse_mass(inv, p, w);
   if (!(W > 0.0)) return;
   for (int k = 0; k < 4; ++k) {
     const int node = p.nodes[static_cast<std::size_t>(k)];
-    const double share =
-        m.inv_mass[static_cast<std::size_t>(node)] * w[static_cast<std::size_t>(k)] / W;
+    const double share = inv[static_cast<std::size_t>(node)] * w[static_cast<std::size_t>(k)] / W;
     if (share == 0.0) continue;
     m.x.row(node) += (share * push) * n.transpose();
     if (as_velocity) m.v.row(node) += (share * push / m.dt) * n.transpose();
@@ -117,8 +132,7 @@ void separate(Motion& m, const Pair& p, const std::array<double, 4>& w, const Ve
   if (vt_norm > 0.0) dv -= (tangent_change / vt_norm) * vt;
   for (int k = 0; k < 4; ++k) {
     const int node = p.nodes[static_cast<std::size_t>(k)];
-    const double share =
-        m.inv_mass[static_cast<std::size_t>(node)] * w[static_cast<std::size_t>(k)] / W;
+    const double share = inv[static_cast<std::size_t>(node)] * w[static_cast<std::size_t>(k)] / W;
     if (share != 0.0) m.v.row(node) += share * dv.transpose();
   }
 }
@@ -309,12 +323,23 @@ int find(std::vector<int>& parent, int n) {
 /// Moves the zone's nodes rigidly from x0: with their mass-weighted mean displacement and
 /// the rotation their angular momentum about the centre of mass gives. A zone holding pinned
 /// nodes moves with them instead: the rigid motion that best carries their start to their end
-/// (least squares, Kabsch), or their mean shift while they are fewer than three.
+/// (least squares, Kabsch), or their mean shift while they are fewer than three. Nodes a body
+/// placed count as pinned, unless the zone holds nothing else.
 void move_zone_rigidly(const std::vector<int>& zone, const std::vector<double>& mass,
-                       const std::vector<char>& pinned, Motion& m) {
+                       const std::vector<char>& pinned, const std::vector<char>& on_bodies,
+                       Motion& m) {
+  auto placed = [&](int n) {
+    return pinned[static_cast<std::size_t>(n)] ||
+           (!on_bodies.empty() && on_bodies[static_cast<std::size_t>(n)]);
+  };
+  const bool all_placed = std::all_of(zone.begin(), zone.end(), placed);
+  std::vector<char> pin(zone.size(), 0);
   std::vector<int> pins;
-  for (int n : zone)
-    if (pinned[static_cast<std::size_t>(n)]) pins.push_back(n);
+  for (std::size_t k = 0; k < zone.size(); ++k) {
+    const int n = zone[k];
+    pin[k] = all_placed ? pinned[static_cast<std::size_t>(n)] : placed(n);
+    if (pin[k]) pins.push_back(n);
+  }
   if (!pins.empty()) {
     Vec3 from = Vec3::Zero(), to = Vec3::Zero();
     for (int n : pins) from += row(m.x0, n), to += row(m.x, n);
@@ -332,8 +357,9 @@ void move_zone_rigidly(const std::vector<int>& zone, const std::vector<double>& 
         R = svd.matrixU() * Eigen::Vector3d(1.0, 1.0, sign).asDiagonal() *
             svd.matrixV().transpose();
     }
-    for (int n : zone) {
-      if (pinned[static_cast<std::size_t>(n)]) continue;
+    for (std::size_t k = 0; k < zone.size(); ++k) {
+      if (pin[k]) continue;
+      const int n = zone[k];
       const Vec3 end = to + R * (row(m.x0, n) - from);
       m.v.row(n) = ((end - row(m.x0, n)) / m.dt).transpose();
       m.x.row(n) = end.transpose();
@@ -386,17 +412,26 @@ SelfContactReport& SelfContactReport::operator+=(const SelfContactReport& o) {
 SelfContactReport resolve_self_contact(const ContactSurface& surface, SelfContactTrees& trees,
                                        const Points3& x0, Points3& x, Points3& v,
                                        const std::vector<double>& mass,
-                                       const std::vector<char>& pinned, double dt,
+                                       const std::vector<char>& pinned,
+                                       const std::vector<char>& on_bodies, double dt,
                                        const SelfContactOptions& options) {
   SelfContactReport report;
   const int nn = surface.num_nodes();
   if (nn == 0 || surface.faces.empty()) return report;
-  Motion m{x0, x, v, std::vector<double>(static_cast<std::size_t>(nn), 0.0), dt, options.friction};
+  Motion m{x0,
+           x,
+           v,
+           std::vector<double>(static_cast<std::size_t>(nn), 0.0),
+           std::vector<double>(static_cast<std::size_t>(nn), 0.0),
+           dt,
+           options.friction};
   double max_gap = 0.0;
   for (int n = 0; n < nn; ++n) {
     const double w = mass[static_cast<std::size_t>(n)];
+    const double inv = pinned[static_cast<std::size_t>(n)] || !(w > 0.0) ? 0.0 : 1.0 / w;
+    m.inv_mass_free[static_cast<std::size_t>(n)] = inv;
     m.inv_mass[static_cast<std::size_t>(n)] =
-        pinned[static_cast<std::size_t>(n)] || !(w > 0.0) ? 0.0 : 1.0 / w;
+        !on_bodies.empty() && on_bodies[static_cast<std::size_t>(n)] ? 0.0 : inv;
     max_gap = std::max(max_gap, 2.0 * surface.node_radius[static_cast<std::size_t>(n)]);
   }
   // Corrections move nodes by up to a gap or so beyond their swept boxes: twice the largest
@@ -461,7 +496,7 @@ SelfContactReport resolve_self_contact(const ContactSurface& surface, SelfContac
         zones[static_cast<std::size_t>(find(parent, n))].push_back(n);
     for (const std::vector<int>& zone : zones) {
       if (zone.empty()) continue;
-      move_zone_rigidly(zone, mass, pinned, m);
+      move_zone_rigidly(zone, mass, pinned, on_bodies, m);
     }
   }
   return report;

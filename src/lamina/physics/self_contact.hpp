@@ -50,10 +50,14 @@ struct SelfContactTrees {
 
 /// Resolves the sheet's self-contact over a step of length dt from x0 to x (|N|×3); x and v
 /// are corrected in place. `mass` and `pinned` are per node; pinned nodes do not move.
+/// `on_bodies` (per node, or empty) marks nodes a body placed in this step: their path was
+/// not the straight line from x0, and where they end is the body's answer, so a pair moves
+/// them only when none of its other nodes can move, and impact zones hold them as pins.
 SelfContactReport resolve_self_contact(const ContactSurface& surface, SelfContactTrees& trees,
                                        const Points3& x0, Points3& x, Points3& v,
                                        const std::vector<double>& mass,
-                                       const std::vector<char>& pinned, double dt,
+                                       const std::vector<char>& pinned,
+                                       const std::vector<char>& on_bodies, double dt,
                                        const SelfContactOptions& options);
 
 }  // namespace lamina

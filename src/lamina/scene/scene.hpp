@@ -180,7 +180,7 @@ struct SolverOptions {
 /// Self-contact of the sheet (an addition to DESIGN §6.2; docs/dynamics.md, *Self-contact*):
 /// within a layer, and between layers where no spring holds them any more.
 struct ContactOptions {
-  /// Off by default until the suite's scenes are measured again with it (issue 35's note).
+  /// Off by default until self-contact leaves the bodies the last word (docs/dynamics.md).
   bool self = false;
   /// The distance contact keeps around each layer's surface, m; empty ("auto"): half the
   /// layer's thickness, so a sheet folded onto itself rests one thickness apart.

@@ -225,8 +225,11 @@ ContactSurface Simulation::build_contact_surface() const {
                          scene_.sheet.layer_gap);
 }
 
-void Simulation::self_contact(const Points3& x_start, double dt, FrameStats& stats) {
-  // The sheet moved from x_start to where the substep left it; that path is checked.
+void Simulation::self_contact(const Points3& x_start, const std::vector<char>& on_bodies, double dt,
+                              FrameStats& stats) {
+  // The sheet moved from x_start to where the substep left it; that path is checked. Where a
+  // dynamic body carried the sheet along, the body decided where it ends and its path was
+  // not a straight line: the other side of a pair makes room (resolve_self_contact).
   refresh_contact_surface();
   mark_held_nodes(sheet_.model, contact_surface_);
   SelfContactOptions options;
@@ -234,9 +237,9 @@ void Simulation::self_contact(const Points3& x_start, double dt, FrameStats& sta
   options.ccd_passes = scene_.contact.ccd_passes;
   SelfContactReport report;
   stats.energy_flows.self_contact -= energy_change_of([&] {
-    report =
-        resolve_self_contact(contact_surface_, contact_trees_, x_start, sheet_.state.x,
-                             sheet_.state.v, sheet_.model.mass, sheet_.held.pinned, dt, options);
+    report = resolve_self_contact(contact_surface_, contact_trees_, x_start, sheet_.state.x,
+                                  sheet_.state.v, sheet_.model.mass, sheet_.held.pinned, on_bodies,
+                                  dt, options);
   });
   stats.self_contact += report;
   check_finite("self-contact");
@@ -278,10 +281,10 @@ std::optional<FrameStats> Simulation::advance_substep() {
   auto t_stage = Clock::now();
   // Where the substep starts: the bodies and self-contact follow the sheet's path from it.
   const Points3 x_start = sheet_.state.x;
-  substep(t0, dt, x_start, frame_stats_);
+  const std::vector<char> on_bodies = substep(t0, dt, x_start, frame_stats_);
   frame_stats_.dynamics_ms += ms_since(t_stage);
   t_stage = Clock::now();
-  if (scene_.contact.self) self_contact(x_start, dt, frame_stats_);
+  if (scene_.contact.self) self_contact(x_start, on_bodies, dt, frame_stats_);
   frame_stats_.self_contact_ms += ms_since(t_stage);
   t_stage = Clock::now();
   if (scene_.fracture.enabled && scene_.fracture.cut_every == FractureOptions::CutEvery::Substep)
@@ -348,7 +351,8 @@ void Simulation::remesh_step(FrameStats& stats) {
   stats.energy_flows.remesh += stats.energy_start.total() - energy_now().total();
 }
 
-void Simulation::substep(double t0, double dt, const Points3& x_start, FrameStats& stats) {
+std::vector<char> Simulation::substep(double t0, double dt, const Points3& x_start,
+                                      FrameStats& stats) {
   const double t1 = t0 + dt;
   SheetData& sheet = sheet_;
   ContactSheet contact = contact_sheet();
@@ -373,6 +377,8 @@ void Simulation::substep(double t0, double dt, const Points3& x_start, FrameStat
           advance_dynamic_bodies(scene_.obstacles, dt, x_start, obstacles_, contact, touched);
     });
   stats.contact_ms += ms_since(t_step);
+  // The nodes a moving body carried along this substep, for self-contact.
+  std::vector<char> on_moving_bodies = touched;
   shares = body_shares(scene_.obstacles, obstacles_, contact);
   // Strain limiting of stretch, folds and springs.
   const Points3 x_unlimited = sheet.state.x;
@@ -404,6 +410,7 @@ void Simulation::substep(double t0, double dt, const Points3& x_start, FrameStat
     flows.springs_broken += broken_spring_energy(sheet.model, alive, sheet.state.x);
   }
   ++substep_count_;
+  return on_moving_bodies;
 }
 
 void Simulation::solve_dynamics(double dt, const Points3& target, BodyShares& shares,

@@ -100,8 +100,8 @@ class Simulation {
   /// RE_MESH at the start of a frame (remesh/remesh_step.hpp), solvers rebuilt if it changed.
   void remesh_step(FrameStats& stats);
   /// One substep of Δt from t0, the sheet at x_start: dynamics, bodies, strain limiting,
-  /// contact, layers, springs.
-  void substep(double t0, double dt, const Points3& x_start, FrameStats& stats);
+  /// contact, layers, springs. Returns the nodes dynamic bodies carried along (per node).
+  std::vector<char> substep(double t0, double dt, const Points3& x_start, FrameStats& stats);
   /// The velocity solve of a substep towards the handles' targets; fills `reaction`.
   void solve_dynamics(double dt, const Points3& target, BodyShares& shares, Points3& reaction,
                       FrameStats& stats);
@@ -110,7 +110,8 @@ class Simulation {
   std::vector<Vec3> limit_strain(double dt, const Points3& x_unlimited, const Points3& reaction,
                                  const BodyShares& shares, FrameStats& stats);
   /// Self-contact over the substep from x_start (physics/self_contact.hpp).
-  void self_contact(const Points3& x_start, double dt, FrameStats& stats);
+  void self_contact(const Points3& x_start, const std::vector<char>& on_bodies, double dt,
+                    FrameStats& stats);
   /// The contact surface of the sheet as it is now.
   ContactSurface build_contact_surface() const;
   /// contact_surface_ built again if a topology change made it stale.
