@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <utility>
 
 namespace lamina {
 namespace {
@@ -97,23 +96,17 @@ ContactSurface contact_surface(const SheetModel& model, const MaterialMesh& mesh
     s.node_radius[static_cast<std::size_t>(i)] =
         layer_radius[static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(i)])];
   }
-  {
-    std::vector<std::pair<int, int>> layer_point(static_cast<std::size_t>(n));
-    for (int i = 0; i < n; ++i)
-      layer_point[static_cast<std::size_t>(i)] = {model.node_layer[static_cast<std::size_t>(i)],
-                                                  s.node_point[static_cast<std::size_t>(i)]};
-    std::vector<int> order(static_cast<std::size_t>(n));
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-      return layer_point[static_cast<std::size_t>(a)] < layer_point[static_cast<std::size_t>(b)];
-    });
-    for (int k = 1; k < n; ++k) {
-      const int a = order[static_cast<std::size_t>(k - 1)], b = order[static_cast<std::size_t>(k)];
-      if (layer_point[static_cast<std::size_t>(a)] != layer_point[static_cast<std::size_t>(b)])
-        continue;
-      s.on_cut[static_cast<std::size_t>(a)] = s.on_cut[static_cast<std::size_t>(b)] = 1;
-    }
-  }
+  // A node is on a cut when another node of its layer stands at its material point.
+  const std::size_t num_points = static_cast<std::size_t>(points) + 1;
+  const int layers =
+      n == 0 ? 0 : *std::max_element(model.node_layer.begin(), model.node_layer.end()) + 1;
+  std::vector<int> at_point(num_points * static_cast<std::size_t>(layers), 0);
+  auto slot = [&](int i) {
+    return static_cast<std::size_t>(model.node_layer[static_cast<std::size_t>(i)]) * num_points +
+           static_cast<std::size_t>(s.node_point[static_cast<std::size_t>(i)]);
+  };
+  for (int i = 0; i < n; ++i) ++at_point[slot(i)];
+  for (int i = 0; i < n; ++i) s.on_cut[static_cast<std::size_t>(i)] = at_point[slot(i)] > 1;
   // Edges, each once, and each face's reach.
   s.face_reach.resize(faces.size());
   s.face_centre.resize(static_cast<Eigen::Index>(faces.size()), 2);

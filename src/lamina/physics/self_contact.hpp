@@ -52,7 +52,8 @@ struct SelfContactTrees {
 /// are corrected in place. `mass` and `pinned` are per node; pinned nodes do not move.
 /// `on_bodies` (per node, or empty) marks nodes a body placed in this step: their path was
 /// not the straight line from x0, and where they end is the body's answer, so a pair moves
-/// them only when none of its other nodes can move, and impact zones hold them as pins.
+/// them only when none of its other nodes can move, and impact zones hold them as pins
+/// (unless a zone holds nothing else).
 SelfContactReport resolve_self_contact(const ContactSurface& surface, SelfContactTrees& trees,
                                        const Points3& x0, Points3& x, Points3& v,
                                        const std::vector<double>& mass,
