@@ -150,9 +150,9 @@ int crossings_over_run(const std::string& scene, const std::vector<std::string>&
 TEST(SelfContact, NoTrianglesPassThroughEachOtherInTheDrapeAndTheBall) {
   // Without self-contact the drape's folds on the floor pass through each other from frame
   // 9 (up to 63 pairs a frame) and the ball's petals from frame 12 (up to 69).
-  EXPECT_GT(crossings_over_run("drape.json", {}, 20), 0);
-  EXPECT_EQ(crossings_over_run("drape.json", {"contact.self=true"}, 60), 0);
-  EXPECT_EQ(crossings_over_run("ball_penetration.json", {"contact.self=true"}, 36), 0);
+  EXPECT_GT(crossings_over_run("drape.json", {"contact.self=false"}, 20), 0);
+  EXPECT_EQ(crossings_over_run("drape.json", {}, 60), 0);
+  EXPECT_EQ(crossings_over_run("ball_penetration.json", {}, 36), 0);
 }
 
 TEST(SelfContact, TheFoldIsTheSameWithOneAndTwoThreadsAndAfterResume) {

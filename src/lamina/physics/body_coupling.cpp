@@ -205,18 +205,21 @@ int settle_bodies(const std::vector<Obstacle>& specs, const std::vector<Vec3>& l
 }
 
 int push_sheet_out(const std::vector<Obstacle>& specs, double t, double dt,
-                   std::vector<ObstacleState>& bodies, ContactSheet& sheet) {
+                   std::vector<ObstacleState>& bodies, ContactSheet& sheet, bool moving_only) {
   std::vector<char> touched(static_cast<std::size_t>(sheet.x.rows()), 0);
   const Points3 x_now = sheet.x;
   int contacts = 0;
   for (std::size_t k = 0; k < bodies.size(); ++k) {
     Vec3 vel = bodies[k].velocity;
+    bool moved = vel.squaredNorm() > 0.0;
     if (!specs[k].dynamic) {
       const Vec3 c = bodies[k].reference;
-      vel = (kinematic_pose(specs[k], bodies[k], t).apply(c) -
-             kinematic_pose(specs[k], bodies[k], t - dt).apply(c)) /
-            dt;
+      const RigidPose before = kinematic_pose(specs[k], bodies[k], t - dt);
+      const RigidPose now = kinematic_pose(specs[k], bodies[k], t);
+      vel = (now.apply(c) - before.apply(c)) / dt;
+      moved = vel.squaredNorm() > 0.0 || now.rotation != before.rotation;
     }
+    if (moving_only && !moved) continue;
     contacts += collide(specs[k], bodies[k], bodies[k].pose, vel, dt, x_now, sheet, touched);
   }
   return contacts;

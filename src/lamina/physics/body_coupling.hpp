@@ -97,10 +97,12 @@ int settle_bodies(const std::vector<Obstacle>& specs, const std::vector<Vec3>& l
                   ContactSheet& sheet, std::vector<char>& touched);
 
 /// Every body where it stands at time t pushes the sheet out (after the sheet moved without
-/// seeing them); a kinematic body with its keyframed velocity over [t − dt, t]. Returns the
-/// contacts.
+/// seeing them); a kinematic body with its keyframed velocity over [t − dt, t]. With
+/// `moving_only`, only the bodies that moved over [t − dt, t] (dynamic ones with a velocity,
+/// kinematic ones whose keyframes moved them). Returns the contacts.
 int push_sheet_out(const std::vector<Obstacle>& specs, double t, double dt,
-                   std::vector<ObstacleState>& bodies, ContactSheet& sheet);
+                   std::vector<ObstacleState>& bodies, ContactSheet& sheet,
+                   bool moving_only = false);
 
 /// Membrane elements with a node in `touched` (|N| flags) stretched past `stretch_hi` by more
 /// than a small slack: where contact and strain limiting could not both hold.

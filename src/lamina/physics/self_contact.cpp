@@ -34,6 +34,8 @@ struct Closest {
 constexpr double kCcdSeparation = 0.5;
 /// Within this fraction of their gap two primitives count as meeting.
 constexpr double kCcdTolerance = 0.1;
+/// With some of a pair's nodes held, no other node moves more than this many times the push.
+constexpr double kMaxLeverage = 2.0;
 
 Vec3 row(const Points3& x, int n) { return x.row(n).transpose(); }
 
@@ -94,10 +96,17 @@ double pair_inverse_mass(const std::vector<double>& inv, const Pair& p,
   return W;
 }
 
-/// The inverse masses pair p moves by: with bodies' nodes held, unless that holds all of it.
+/// The inverse masses pair p moves by: with bodies' nodes held, unless that holds all of it
+/// or leaves it only nodes with so little of its weight that one would move more than
+/// kMaxLeverage times the push (a face's corner with λ = 0.01 would move 100 times it).
 const std::vector<double>& moving_masses(const Motion& m, const Pair& p,
                                          const std::array<double, 4>& w) {
-  return pair_inverse_mass(m.inv_mass, p, w) > 0.0 ? m.inv_mass : m.inv_mass_free;
+  const double W = pair_inverse_mass(m.inv_mass, p, w);
+  if (!(W > 0.0)) return m.inv_mass_free;
+  for (std::size_t k = 0; k < 4; ++k)
+    if (m.inv_mass[static_cast<std::size_t>(p.nodes[k])] * std::abs(w[k]) > kMaxLeverage * W)
+      return m.inv_mass_free;
+  return m.inv_mass;
 }
 
 /// The pair's inverse mass along its normal; 0 when nothing can move.

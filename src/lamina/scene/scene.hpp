@@ -180,8 +180,8 @@ struct SolverOptions {
 /// Self-contact of the sheet (an addition to DESIGN §6.2; docs/dynamics.md, *Self-contact*):
 /// within a layer, and between layers where no spring holds them any more.
 struct ContactOptions {
-  /// Off by default until self-contact leaves the bodies the last word (docs/dynamics.md).
-  bool self = false;
+  /// On by default: the sheet never passes through itself (docs/dynamics.md).
+  bool self = true;
   /// The distance contact keeps around each layer's surface, m; empty ("auto"): half the
   /// layer's thickness, so a sheet folded onto itself rests one thickness apart.
   std::optional<double> thickness;

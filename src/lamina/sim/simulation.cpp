@@ -225,8 +225,8 @@ ContactSurface Simulation::build_contact_surface() const {
                          scene_.sheet.layer_gap);
 }
 
-void Simulation::self_contact(const Points3& x_start, const std::vector<char>& on_bodies, double dt,
-                              FrameStats& stats) {
+void Simulation::self_contact(double t1, const Points3& x_start, const std::vector<char>& on_bodies,
+                              double dt, FrameStats& stats) {
   // The sheet moved from x_start to where the substep left it; that path is checked. Where a
   // dynamic body carried the sheet along, the body decided where it ends and its path was
   // not a straight line: the other side of a pair makes room (resolve_self_contact).
@@ -242,6 +242,18 @@ void Simulation::self_contact(const Points3& x_start, const std::vector<char>& o
                                   dt, options);
   });
   stats.self_contact += report;
+  // The response may have moved nodes into a body that moved in the substep (a flap making
+  // room beside a rising box): such a body pushes the nodes inside it out, to its surface
+  // only. A body at rest is left alone: a sheet lying on a floor, pushed a little into the
+  // floor's margin by a flap landing on it, is met by the floor before the next substep's
+  // self-contact, not pushed back through the flap now.
+  if (report.contacts + report.ccd_hits + report.zones > 0 && !scene_.obstacles.empty()) {
+    ContactSheet contact = contact_sheet();
+    contact.margin = 0.0;
+    stats.energy_flows.contact += energy_change_of([&] {
+      stats.contacts += push_sheet_out(scene_.obstacles, t1, dt, obstacles_, contact, true);
+    });
+  }
   check_finite("self-contact");
 }
 
@@ -284,7 +296,7 @@ std::optional<FrameStats> Simulation::advance_substep() {
   const std::vector<char> on_bodies = substep(t0, dt, x_start, frame_stats_);
   frame_stats_.dynamics_ms += ms_since(t_stage);
   t_stage = Clock::now();
-  if (scene_.contact.self) self_contact(x_start, on_bodies, dt, frame_stats_);
+  if (scene_.contact.self) self_contact(t0 + dt, x_start, on_bodies, dt, frame_stats_);
   frame_stats_.self_contact_ms += ms_since(t_stage);
   t_stage = Clock::now();
   if (scene_.fracture.enabled && scene_.fracture.cut_every == FractureOptions::CutEvery::Substep)

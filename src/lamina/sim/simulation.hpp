@@ -110,8 +110,8 @@ class Simulation {
   std::vector<Vec3> limit_strain(double dt, const Points3& x_unlimited, const Points3& reaction,
                                  const BodyShares& shares, FrameStats& stats);
   /// Self-contact over the substep from x_start (physics/self_contact.hpp).
-  void self_contact(const Points3& x_start, const std::vector<char>& on_bodies, double dt,
-                    FrameStats& stats);
+  void self_contact(double t1, const Points3& x_start, const std::vector<char>& on_bodies,
+                    double dt, FrameStats& stats);
   /// The contact surface of the sheet as it is now.
   ContactSurface build_contact_surface() const;
   /// contact_surface_ built again if a topology change made it stale.
