@@ -151,14 +151,15 @@ TEST_F(Resume, ResumingToMoreFramesAndRefusingAChangedScene) {
 }
 
 TEST(Failure, BlowUpExitsOneWithTheReasonAndKeepsTheCheckpoint) {
-  // The paper's explicit bending with a huge step and stiff bending is unstable.
+  // The paper's explicit bending with a huge step and stiff bending is unstable. Self-contact
+  // is off: the exploding sheet would only give it ever more pairs to sort until it fails.
   const fs::path out = test::fresh_dir("blowup") / "out";
   const auto r = test::run_command(
       test::lamina_binary() + " run " + kScene + " -o " + out.string() +
       " --progress none --frames 60 --checkpoint-every 1 --set time.fps=2 --set time.substeps=1"
       " --set solver.bending=explicit --set materials.paper.bending_stiffness=1"
       " --set solver.strain_limit=[0.001,1000] --set solver.bend_limit_deg=180"
-      " --set fracture.enabled=false");
+      " --set fracture.enabled=false --set contact.self=false");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("frame"), std::string::npos) << r.err;
   const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
