@@ -180,7 +180,7 @@ struct SolverOptions {
 /// Self-contact of the sheet (an addition to DESIGN §6.2; docs/dynamics.md, *Self-contact*):
 /// within a layer, and between layers where no spring holds them any more.
 struct ContactOptions {
-  /// On by default: the sheet never passes through itself (docs/dynamics.md).
+  /// On by default; what it does not stop yet is measured in docs/dynamics.md, *Self-contact*.
   bool self = true;
   /// The distance contact keeps around each layer's surface, m; empty ("auto"): half the
   /// layer's thickness, so a sheet folded onto itself rests one thickness apart.
