@@ -57,7 +57,7 @@ const HangingSheet& hanging_sheet(int n) {
 }
 
 // Arguments: cells per side, threads, preconditioner (0 block-Jacobi, 1 AMG, 2 AMG with
-// rotations in the near-null space).
+// rotations in the near-null space, 3 AMG with smoothed prolongation).
 void BM_Substep(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   const int threads = static_cast<int>(st.range(1));
@@ -66,6 +66,7 @@ void BM_Substep(benchmark::State& st) {
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
   AmgOptions amg;
   amg.rotations = st.range(2) == 2;
+  amg.smoothed = st.range(2) == 3;
   Integrator integrator(h.model, amg);
   const StrainLimiter limiter(h.model, integrator);
   const StrainLimitOptions limits;
@@ -101,6 +102,7 @@ void BM_Substep(benchmark::State& st) {
   st.counters["peak_rss_MiB"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
   st.SetLabel(kind == PreconditionerKind::BlockJacobi ? "block-jacobi"
               : amg.rotations                         ? "amg+rotations"
+              : amg.smoothed                          ? "amg+smoothed"
                                                       : "amg");
 }
 
@@ -122,6 +124,18 @@ BENCHMARK(BM_Substep)
     ->ArgNames({"cells", "threads", "amg"})
     ->ArgsProduct({{158}, {1, 2}, {0, 1, 2}})
     ->Iterations(10)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Mesh independence (the torn-sheet speed issue): the same sheet at 71², 141² and 282² cells,
+// 10 082, 39 762 and 159 048 triangles, 2 threads. With a multigrid whose convergence does
+// not depend on the mesh, pcg_iters stays level and the time per substep grows about as the
+// triangles do (4× per row). The 282² sheet's 60 warm-up substeps take about a minute.
+BENCHMARK(BM_Substep)
+    ->Name("BM_Scaling")
+    ->ArgNames({"cells", "threads", "amg"})
+    ->ArgsProduct({{71, 141, 282}, {2}, {1, 3}})
+    ->Iterations(5)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -75,6 +75,7 @@ TEST(SceneDefaults, MinimalSceneGetsSectionDefaults) {
   EXPECT_DOUBLE_EQ(s.fracture.min_crack_angle_deg, 11.25);
   EXPECT_EQ(s.solver.bending, SolverOptions::Bending::Implicit);
   EXPECT_EQ(s.solver.coarse_space, SolverOptions::CoarseSpace::Translations);
+  EXPECT_FALSE(s.solver.reuse_coarse_levels);
   EXPECT_EQ(s.solver.strain_limit, Vec2(0.9, 1.1));
   EXPECT_TRUE(s.handles.empty());
   EXPECT_TRUE(s.obstacles.empty());

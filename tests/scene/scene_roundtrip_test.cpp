@@ -36,6 +36,7 @@ TEST(SceneRoundTrip, EveryFieldWithANonDefaultValueSurvives) {
   EXPECT_EQ(s.obstacles.at(3).path, (dir / "bowl.obj").string());
   EXPECT_EQ(s.solver.bending, SolverOptions::Bending::Explicit);
   EXPECT_EQ(s.solver.coarse_space, SolverOptions::CoarseSpace::Rotations);
+  EXPECT_TRUE(s.solver.reuse_coarse_levels);
   EXPECT_EQ(s.handles.at(0).layers, (std::vector<int>{0, 1}));
 }
 

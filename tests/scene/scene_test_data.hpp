@@ -58,7 +58,8 @@ inline nlohmann::json full_scene_json(const std::filesystem::path& dir) {
                  "cut_every": "frame", "max_crack_speed": 12.5,
                  "relaxation_radius": 0.01},
     "solver": {"bending": "explicit", "coarse_space": "rotations", "pcg_tolerance": 1e-8, "pcg_max_iterations": 500,
-               "strain_limit": [0.95, 1.05], "bend_limit_deg": 120, "strain_limit_iterations": 2, "stress_stiffness": false},
+               "strain_limit": [0.95, 1.05], "bend_limit_deg": 120, "strain_limit_iterations": 2, "stress_stiffness": false,
+               "reuse_coarse_levels": true},
     "contact": {"self": true, "thickness": 0.0004, "friction": 0.5, "ccd_passes": 3},
     "handles": [
       {"region": {"box": [[0, 0], [0.1, 1]]}, "layers": [0, 1],

@@ -175,6 +175,14 @@ struct SolverOptions {
   /// under tension solves faster with translations.
   enum class CoarseSpace { Auto, Translations, Rotations };
   CoarseSpace coarse_space = CoarseSpace::Translations;
+  /// Let the multigrid's coarse levels serve up to 5 substeps, refreshing only the finest
+  /// level in between (docs/performance.md). They are built afresh every 5 substeps of the
+  /// run, on every frame's first substep, after every change of the mesh, when the held nodes
+  /// change and when the solve needs markedly more iterations than when they were built, so
+  /// resume stays exact and the frame rate stays an output rate wherever the substeps per
+  /// frame are a multiple of 5. Off by default: 5-20 % faster on whole sheets, but a tear
+  /// under a body went more ragged with it (docs/performance.md).
+  bool reuse_coarse_levels = false;
 };
 
 /// Self-contact of the sheet (an addition to DESIGN §6.2; docs/dynamics.md, *Self-contact*):

@@ -438,6 +438,9 @@ SpecPtr<SolverOptions> solver_spec() {
           "the multigrid's coarse levels: translations, rotations too (smoothed), or auto "
           "(rotations once a layer is in pieces; for sheets that come apart into large loose "
           "pieces, docs/performance.md)"),
+      field("reuse_coarse_levels", &SolverOptions::reuse_coarse_levels, boolean(), "",
+            "let the multigrid's coarse levels serve up to 5 substeps, refreshing only the "
+            "finest level: faster, off by default (docs/performance.md)"),
   };
   return spec;
 }

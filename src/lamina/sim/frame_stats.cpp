@@ -42,6 +42,7 @@ nlohmann::ordered_json to_json(const FrameStats& s) {
   j["springs_alive_by_pair"] = s.springs_alive_by_pair;
   j["pcg_iterations"] = s.pcg_iterations;
   j["pcg_unconverged"] = s.pcg_unconverged;
+  j["coarse_levels_built"] = s.coarse_levels_built;
   j["kinetic_energy"] = s.kinetic_energy;
   j["elastic_energy"] = s.elastic_energy;
   const EnergyState& e = s.energy_end;

@@ -52,6 +52,9 @@ struct FrameStats {
   std::vector<int> springs_alive_by_pair;
   long pcg_iterations = 0;  ///< summed over the frame's substeps
   int pcg_unconverged = 0;  ///< substeps whose solve stopped at the iteration cap
+  /// Substeps whose solve built the multigrid's coarse levels afresh (all of them unless
+  /// solver.reuse_coarse_levels).
+  int coarse_levels_built = 0;
   double kinetic_energy = 0.0;
   double elastic_energy = 0.0;
   /// The energy ledger (physics/energy_ledger.hpp): the sheet's energy at the frame's start

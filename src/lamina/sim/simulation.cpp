@@ -43,6 +43,10 @@ StrainLimitOptions limit_options(const Scene& s) {
   return o;
 }
 
+// Substeps the multigrid's coarse levels serve at most (solve_dynamics); docs/performance.md
+// has the measurements behind 5.
+constexpr int kCoarseLevelPeriod = 5;
+
 StepOptions step_options(const Scene& s, double dt) {
   StepOptions o;
   o.dt = dt;
@@ -428,7 +432,16 @@ std::vector<char> Simulation::substep(double t0, double dt, const Points3& x_sta
 void Simulation::solve_dynamics(double dt, const Points3& target, BodyShares& shares,
                                 Points3& reaction, FrameStats& stats) {
   SheetData& sheet = sheet_;
-  const StepOptions options = step_options(scene_, dt);
+  StepOptions options = step_options(scene_, dt);
+  // Reused coarse levels are built afresh every kCoarseLevelPeriod substeps of the run and on
+  // every frame's first substep (where checkpoints fall), so a resume builds them where the
+  // run did, and runs whose frames hold a multiple of the period build them on the same
+  // substeps at any frame rate.
+  const long long run_substep =
+      static_cast<long long>(frame_) * scene_.time.substeps + frame_substep_;
+  options.reuse_preconditioner = scene_.solver.reuse_coarse_levels && frame_substep_ > 0 &&
+                                 run_substep % kCoarseLevelPeriod != 0;
+  options.preconditioner_max_age = kCoarseLevelPeriod;
   // Explicit bending leaves the hinges out of the solve: what the solve's motion does to
   // their energy, and what the explicit stage does to the sheet's, is the splitting's own.
   const double hinges_before =
@@ -437,6 +450,7 @@ void Simulation::solve_dynamics(double dt, const Points3& target, BodyShares& sh
       integrator_->step(sheet.model, sheet.state, sheet.held.pinned, target, options, reaction,
                         shares.shares.empty() ? nullptr : &shares.shares);
   stats.pcg_iterations += rep.pcg.iterations;
+  stats.coarse_levels_built += rep.preconditioner_reused ? 0 : 1;
   stats.energy_flows += rep.energy;
   stats.assembly_ms += 1e3 * rep.assembly_seconds;
   stats.setup_ms += 1e3 * rep.setup_seconds;
