@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <cstdio>
 #include <string>
 
 #include "lamina/mesh/mesh_edges.hpp"
@@ -74,8 +75,9 @@ TEST(ObjectiveFracture, CuttingOncePerFrameMakesTheFrameRateMatter) {
   EXPECT_TRUE(differ);
 }
 
-TEST(ObjectiveFracture, CuttingAfterEverySubstepIsTheSameWithOneAndTwoThreadsAndAfterResume) {
-  const Scene scene = pulled_plate(30, 10);
+// 12 frames of `scene` with 1 thread, which must cut at least 3 times, and with 2 threads,
+// straight through and resumed from a checkpoint at frame 6: all three end on the same bits.
+void expect_same_with_threads_and_resume(const Scene& scene) {
   Points3 one;
   int cuts = 0;
   {
@@ -96,6 +98,82 @@ TEST(ObjectiveFracture, CuttingAfterEverySubstepIsTheSameWithOneAndTwoThreadsAnd
   for (int f = 6; f < 12; ++f) resumed.advance_frame();
   ASSERT_EQ(resumed.state().x.rows(), one.rows());
   EXPECT_TRUE(resumed.state().x == one) << "the resumed run differs";
+}
+
+TEST(ObjectiveFracture, CuttingAfterEverySubstepIsTheSameWithOneAndTwoThreadsAndAfterResume) {
+  expect_same_with_threads_and_resume(pulled_plate(30, 10));
+}
+
+// solver.reuse_coarse_levels: the multigrid's coarse levels serve up to 5 substeps. It must
+// keep what the cut loop inside the frame promises, and build the levels where it says.
+Scene reusing_coarse_levels(Scene scene) {
+  scene.solver.reuse_coarse_levels = true;
+  return scene;
+}
+
+TEST(CoarseLevelReuse, BuildsTheLevelsEveryFifthSubstepAndAfterEveryCut) {
+  // 10 substeps a frame: built on substeps 0 and 5 of every frame, and on the substep after a
+  // substep that cut, unless that is one of them anyway (a cut rebuilds the solvers). Without
+  // reuse: on every substep.
+  Simulation reuse(reusing_coarse_levels(pulled_plate(30, 10)));
+  Simulation plain(pulled_plate(30, 10));
+  int cutting_frames = 0, built = 0;
+  for (int f = 0; f < 12; ++f) {
+    const FrameStats s = reuse.advance_frame();
+    EXPECT_EQ(plain.advance_frame().coarse_levels_built, 10) << f;
+    std::printf("frame %d: %d cuts, coarse levels built on %d substeps\n", f, s.new_cuts,
+                s.coarse_levels_built);
+    EXPECT_GE(s.coarse_levels_built, 2) << f;
+    EXPECT_LE(s.coarse_levels_built, 10) << f;
+    cutting_frames += s.new_cuts > 0 ? 1 : 0;
+    built += s.coarse_levels_built;
+  }
+  EXPECT_GE(cutting_frames, 1);  // the plate tore within the frames checked
+  // Rebuilds for cuts and for solves that needed more iterations than the fresh one come on
+  // top of the 24 scheduled ones: measured 31 of the 120 substeps.
+  EXPECT_LE(built, 40);
+}
+
+TEST(CoarseLevelReuse, TheFrameRateIsStillOnlyAnOutputRate) {
+  // Δt = 1/300 s at 30 fps (10 substeps) and 60 fps (5): the levels are built on the same
+  // substeps of the run, so every second 60 fps frame is the 30 fps frame, bit for bit.
+  Simulation at30(reusing_coarse_levels(pulled_plate(30, 10)));
+  Simulation at60(reusing_coarse_levels(pulled_plate(60, 5)));
+  int cuts = 0;
+  for (int frame = 0; frame < 12; ++frame) {
+    cuts += at30.advance_frame().new_cuts;
+    at60.advance_frame();
+    at60.advance_frame();
+    ASSERT_EQ(at30.state().x.rows(), at60.state().x.rows()) << frame;
+    EXPECT_TRUE(at30.state().x == at60.state().x) << frame;
+    EXPECT_TRUE(at30.state().v == at60.state().v) << frame;
+  }
+  EXPECT_GE(cuts, 3);
+}
+
+TEST(CoarseLevelReuse, IsTheSameWithOneAndTwoThreadsAndAfterResume) {
+  expect_same_with_threads_and_resume(reusing_coarse_levels(pulled_plate(30, 10)));
+}
+
+TEST(CoarseLevelReuse, ChangesTheSolveOnlyWithinItsTolerance) {
+  // Stale coarse levels precondition worse but PCG still stops at the same relative residual:
+  // after 6 frames of the plate (fracture off) the two runs agree to far better than a
+  // millimetre.
+  Scene plain_scene = pulled_plate(30, 10);
+  plain_scene.fracture.enabled = false;
+  Simulation reuse(reusing_coarse_levels(plain_scene)), plain(plain_scene);
+  long reuse_iterations = 0, plain_iterations = 0;
+  for (int f = 0; f < 6; ++f) {
+    reuse_iterations += reuse.advance_frame().pcg_iterations;
+    plain_iterations += plain.advance_frame().pcg_iterations;
+  }
+  const double distance = (reuse.state().x - plain.state().x).rowwise().norm().maxCoeff();
+  EXPECT_LT(distance, 1e-6);
+  EXPECT_GT(distance, 0.0);  // the levels were reused: the solves differ in their last digits
+  // Stale levels cost some iterations but not many (measured: 136 against 126).
+  std::printf("PCG iterations over 6 frames: %ld reusing, %ld building every substep\n",
+              reuse_iterations, plain_iterations);
+  EXPECT_LT(static_cast<double>(reuse_iterations), 1.25 * static_cast<double>(plain_iterations));
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "lamina/fracture/separation_tensor.hpp"
 #include "lamina/io/image.hpp"
 #include "lamina/mesh/mesh_edges.hpp"
+#include "lamina/physics/coarse_level_schedule.hpp"
 #include "lamina/physics/energy_ledger.hpp"
 #include "lamina/physics/keyframes.hpp"
 #include "lamina/physics/layer_order.hpp"
@@ -42,10 +43,6 @@ StrainLimitOptions limit_options(const Scene& s) {
   o.max_iterations = s.solver.strain_limit_iterations;
   return o;
 }
-
-// Substeps the multigrid's coarse levels serve at most (solve_dynamics); docs/performance.md
-// has the measurements behind 5.
-constexpr int kCoarseLevelPeriod = 5;
 
 StepOptions step_options(const Scene& s, double dt) {
   StepOptions o;
@@ -433,14 +430,9 @@ void Simulation::solve_dynamics(double dt, const Points3& target, BodyShares& sh
                                 Points3& reaction, FrameStats& stats) {
   SheetData& sheet = sheet_;
   StepOptions options = step_options(scene_, dt);
-  // Reused coarse levels are built afresh every kCoarseLevelPeriod substeps of the run and on
-  // every frame's first substep (where checkpoints fall), so a resume builds them where the
-  // run did, and runs whose frames hold a multiple of the period build them on the same
-  // substeps at any frame rate.
-  const long long run_substep =
-      static_cast<long long>(frame_) * scene_.time.substeps + frame_substep_;
-  options.reuse_preconditioner = scene_.solver.reuse_coarse_levels && frame_substep_ > 0 &&
-                                 run_substep % kCoarseLevelPeriod != 0;
+  options.reuse_preconditioner =
+      scene_.solver.reuse_coarse_levels &&
+      may_reuse_coarse_levels(frame_, scene_.time.substeps, frame_substep_);
   options.preconditioner_max_age = kCoarseLevelPeriod;
   // Explicit bending leaves the hinges out of the solve: what the solve's motion does to
   // their energy, and what the explicit stage does to the sheet's, is the splitting's own.
