@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 #include "lamina/core/rng.hpp"
@@ -141,6 +142,70 @@ TEST(Solver, PcgOverSweepRowsGivesTheSameBits) {
   EXPECT_EQ(r1.iterations, r0.iterations);
   EXPECT_EQ(r1.relative_residual, r0.relative_residual);
   for (int i = 0; i < 3 * n; ++i) ASSERT_EQ(x1[i], x0[i]) << "unknown " << i;
+}
+
+// A sliding node keeps its velocity along its normal and is solved for across it only: the
+// answer is the minimiser of ½xᵀAx − bᵀx with n·x_i fixed, which a dense KKT system gives
+// (its multiplier is the force that holds the node, n·(A x − b)_i).
+TEST(Solver, PcgHoldsSlidingNodesAlongTheirNormalsAndSolvesAcross) {
+  Eigen::MatrixXd dense;
+  const int n = 120;
+  const BlockMatrix A = ring_matrix(n, dense);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(3 * n, -1, 1);
+  std::vector<char> fixed(n, 0);
+  fixed[60] = 1;
+  std::vector<Vec3> slide(n, Vec3::Zero());
+  slide[5] = Vec3(1, 2, 2) / 3.0;
+  slide[6] = Vec3(0, 0, 1);
+  slide[90] = Vec3(0, -0.6, 0.8);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(3 * n);
+  x.segment<3>(15) = 0.25 * slide[5];        // n·x = 0.25 there
+  x.segment<3>(18) = Vec3(0.3, -0.1, -0.5);  // n·x = −0.5, with a tangential start
+  x.segment<3>(180) = Vec3(1, -1, 0.5);      // the fixed node
+  const Eigen::VectorXd start = x;
+  BlockJacobi P;
+  P.setup(A, fixed);
+  const PcgResult r = pcg_solve(A, b, x, fixed, 1e-11, 5000, P, &slide);
+  ASSERT_TRUE(r.converged);
+  // Dense reference: free unknowns plus one multiplier per sliding node.
+  std::vector<int> free_dofs;
+  for (int i = 0; i < n; ++i)
+    if (!fixed[static_cast<std::size_t>(i)])
+      for (int a = 0; a < 3; ++a) free_dofs.push_back(3 * i + a);
+  const int F = static_cast<int>(free_dofs.size());
+  const std::vector<int> sliders = {5, 6, 90};
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(F + 3, F + 3);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(F + 3);
+  for (int a = 0; a < F; ++a) {
+    rhs[a] = b[free_dofs[a]];
+    for (int c = 0; c < 3; ++c) rhs[a] -= dense(free_dofs[a], 180 + c) * start[180 + c];
+    for (int c = 0; c < F; ++c) K(a, c) = dense(free_dofs[a], free_dofs[c]);
+  }
+  for (int s = 0; s < 3; ++s) {
+    const int node = sliders[static_cast<std::size_t>(s)];
+    const Vec3& m = slide[static_cast<std::size_t>(node)];
+    const int at = static_cast<int>(std::find(free_dofs.begin(), free_dofs.end(), 3 * node) -
+                                    free_dofs.begin());
+    for (int c = 0; c < 3; ++c) K(F + s, at + c) = K(at + c, F + s) = m[c];
+    rhs[F + s] = m.dot(start.segment<3>(3 * node));
+  }
+  const Eigen::VectorXd ref = K.fullPivLu().solve(rhs);
+  double err = 0.0;
+  for (int a = 0; a < F; ++a) err = std::max(err, std::abs(ref[a] - x[free_dofs[a]]));
+  EXPECT_LT(err, 1e-7 * ref.head(F).cwiseAbs().maxCoeff());
+  for (int s = 0; s < 3; ++s) {
+    const int node = sliders[static_cast<std::size_t>(s)];
+    const Vec3& m = slide[static_cast<std::size_t>(node)];
+    // The normal part stays as it started (to rounding), and the multiplier is the force
+    // along n that the row needs: the KKT row reads A x + λ n = b.
+    EXPECT_NEAR(m.dot(x.segment<3>(3 * node)), m.dot(start.segment<3>(3 * node)), 1e-14);
+    const double force = m.dot((dense * x - b).segment<3>(3 * node));
+    EXPECT_NEAR(force, -ref[F + s], 1e-7 * std::abs(ref[F + s]) + 1e-9) << "node " << node;
+  }
+  // Without the filter the same start goes elsewhere: the holds matter.
+  Eigen::VectorXd x_free = start;
+  pcg_solve(A, b, x_free, fixed, 1e-11, 5000, P);
+  EXPECT_GT(std::abs(slide[6].dot(x_free.segment<3>(18)) + 0.5), 1e-3);
 }
 
 TEST(Solver, PcgSolvesWithFixedNodes) {

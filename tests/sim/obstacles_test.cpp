@@ -2,10 +2,12 @@
 // dynamic ball gives momentum to the sheet it hits.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 
+#include "lamina/scene/scene_io.hpp"
 #include "lamina/sim/frame_stats.hpp"
 #include "sim_fixture.hpp"
 
@@ -148,8 +150,9 @@ TEST(DynamicBall, TheDynamicsSplitAddsUpToTheStage) {
 
 // A sheet on a plane inclined at θ = 20° (tan θ = 0.364), mass damping and air drag off:
 // with μ = 0.6 it stays put; with μ = 0.2 it slides down with a = g (sin θ − μ cos θ) =
-// 1.51 m/s², ½ a t² = 0.189 m in 0.5 s. Coulomb friction comes from contact alone here:
-// the node loses μ·|Δv_n| of sliding speed each substep, Δv_n = g cos θ Δt.
+// 1.51 m/s², ½ a t² = 0.189 m in 0.5 s. Coulomb friction comes from contact alone here: the
+// nodes rest on the plane and are held on it in the solve, and each loses μ·F·Δt/m of sliding
+// speed a substep, F = m g cos θ its holding force.
 TEST(Friction, SheetOnAnInclineSticksOrSlidesAsMuAgainstTanTheta) {
   const double theta = 20.0 * M_PI / 180.0, g = 9.81, T = 0.5;
   const Vec3 normal(std::sin(theta), 0, std::cos(theta)),
@@ -172,9 +175,9 @@ TEST(Friction, SheetOnAnInclineSticksOrSlidesAsMuAgainstTanTheta) {
     // It stays on the plane, at the contact margin.
     EXPECT_NEAR(sim.state().x.colwise().mean().dot(normal.transpose()), 0.5e-3, 1e-5);
     if (mu > std::tan(theta)) {
-      // Stuck: no sliding speed left. Contact projects positions along the normal only, so
-      // each substep's gravity step down the slope, g sin θ Δt², stays: 150 of them creep
-      // 5.6 mm, at constant speed, not accelerating.
+      // Stuck: no sliding speed left. Friction acts on the velocity after the solve, so each
+      // substep's gravity step down the slope, g sin θ Δt², stays: 150 of them creep 5.6 mm,
+      // at constant speed, not accelerating.
       EXPECT_LT(std::abs(v.dot(down)), 1e-6) << "mu " << mu;
       EXPECT_NEAR(along, 150 * g * std::sin(theta) * std::pow(1.0 / 300, 2), 1e-3) << "mu " << mu;
     } else {
@@ -261,6 +264,83 @@ TEST(Squeeze, NodeBetweenTwoObstaclesEndsInTheGapNotInsideEither) {
     }
     EXPECT_GT(under, 10);
   }
+}
+
+// tests/scenes/plain/rod_fold.json: a 90 × 40 cm sheet of the default paper dropped 3.5 cm
+// onto a 3 cm square rod, a floor below, folding over the rod and onto the floor. Contact
+// that only pushed nodes back out after the solve pumped energy into it: at 2 cm elements
+// the stretch reached 12.6 by frame 8, with 30 J of contact work into a sheet that held
+// 0.24 J. With the resting nodes held inside the solve it comes to rest (measured: stretch
+// at most 1.06, no contact–limiter conflict, the energy never rising by more than 0.13 mJ
+// a frame, kinetic energy 0.02 mJ at frame 30). Fracture off: under the defaults the sheet
+// also tears where it creases on the floor (docs/dynamics.md, *Contact held in the solve*).
+TEST(RodFold, ASheetDroppedOverARodComesToRestWithoutContactPumpingEnergy) {
+  Scene scene = load_scene(test::source_dir() / "tests" / "scenes" / "plain" / "rod_fold.json",
+                           {"fracture.enabled=false"});
+  Simulation sim(scene);
+  double previous = std::numeric_limits<double>::infinity();
+  FrameStats st;
+  for (int f = 0; f < scene.time.frames; ++f) {
+    st = sim.advance_frame();
+    ASSERT_LT(st.max_stretch, 1.1) << "frame " << f + 1;
+    EXPECT_EQ(st.contact_limit_conflicts, 0) << "frame " << f + 1;
+    EXPECT_LT(std::abs(st.energy_flows.contact), 0.1) << "frame " << f + 1;
+    const double total = st.energy_end.total();
+    EXPECT_LT(total, previous + 1e-3) << "frame " << f + 1;
+    previous = total;
+  }
+  EXPECT_GT(st.contacts, 1000);  // it lies on the rod and the floor
+  EXPECT_LT(st.energy_end.kinetic, 1e-4);
+  // It hangs over the rod: no node above the rod's footprint is inside it (below its top face,
+  // 0.3 m, and the contact margin), and some rest on that face (the 4 cm elements also tent
+  // over its edges, up to 1.2 cm; nodes far below are the sheet's ends, slid under the rod on
+  // the floor).
+  int over = 0, on_top = 0;
+  for (int n = 0; n < sim.model().num_nodes(); ++n) {
+    const Vec3 x = sim.state().x.row(n).transpose();
+    if (std::abs(x.x()) < 0.015 && std::abs(x.y()) < 0.15 && x.z() > 0.2) {
+      ++over;
+      EXPECT_GE(x.z(), 0.3005 - 1e-6) << "node " << n;
+      on_top += x.z() < 0.3005 + 1e-3 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(over, 10);
+  EXPECT_GT(on_top, 3);
+}
+
+// A sheet lying on the floor, one edge lifted 10 cm in 0.5 s: held nodes let go of the floor
+// as soon as the sheet pulls them off it, and the rest stays on the floor.
+TEST(RodFold, HeldNodesLetGoWhenTheSheetPullsThemOffTheFloor) {
+  Simulation sim(test::scene_from(R"({
+    "version": 1, "fracture": { "enabled": false }, "time": { "frames": 15 },
+    "materials": { "paper": {} },
+    "sheet": { "size": [0.3, 0.2], "placement": { "origin": [0, 0, 0.0005] } },
+    "mesh": { "max_edge": 0.02 },
+    "handles": [ { "region": { "box": [[0.28, 0.0], [0.3, 0.2]]},
+                   "keyframes": [ { "t": 0, "translate": [0, 0, 0] }, { "t": 0.5, "translate": [0, 0, 0.1] } ] } ],
+    "obstacles": [ { "type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1] } ]
+  })"));
+  FrameStats st;
+  double stretch = 0.0;
+  for (int f = 0; f < 15; ++f) {
+    st = sim.advance_frame();
+    stretch = std::max(stretch, st.max_stretch);
+  }
+  // Let go, the sheet peels off the floor as it is lifted: measured 1.019 at most. Holds that
+  // kept the nodes on the floor until the strain limiter tore them off left it at the
+  // limiter's bound, 1.1.
+  EXPECT_LT(stretch, 1.05);
+  double near_edge = 0.0, far_edge = 1.0;
+  for (int n = 0; n < sim.model().num_nodes(); ++n) {
+    const Vec2 u = sim.mesh().X.row(sim.model().node_vertex[static_cast<std::size_t>(n)]);
+    const double z = sim.state().x(n, 2);
+    if (std::abs(u.x() - 0.25) < 0.011) near_edge = std::max(near_edge, z);
+    if (u.x() < 0.05) far_edge = std::min(far_edge, z);
+  }
+  // 3 cm from the lifted edge the sheet is off the floor by centimetres; its far end lies on it.
+  EXPECT_GT(near_edge, 0.02);
+  EXPECT_NEAR(far_edge, 0.5e-3, 1e-6);
+  EXPECT_GT(st.contacts, 0);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "lamina/physics/body_coupling.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "lamina/geometry/obj_reader.hpp"
 #include "lamina/physics/keyframes.hpp"
@@ -13,6 +15,13 @@ namespace {
 /// carries part of the body's mass in the next substep; contact leaves touching nodes at
 /// one margin.
 constexpr double kShareReach = 1.5;
+/// A node within this many contact margins of a kinematic body (plus its chord allowance) at
+/// a substep's start rests on it and is held against it in the solve; contact leaves touching
+/// nodes at one margin, and a node farther off is still falling or leaving.
+constexpr double kHoldReach = 1.1;
+/// A node moving off a kinematic body by more than this fraction of its contact margin in a
+/// substep is leaving it, not resting on it.
+constexpr double kLeavingSpeed = 1e-3;
 /// Passes of the cyclic projection in body_push.
 constexpr int kPushPasses = 50;
 /// A triangle touched by contact counts as a conflict when it ends the substep stretched
@@ -81,6 +90,106 @@ BodyShare body_share(const Obstacle& spec, const ObstacleState& body, const Cont
                      kShareReach * sheet.margin, &b.nodes, &b.normals);
   if (!b.nodes.empty()) b.mass_each = spec.mass / static_cast<double>(b.nodes.size());
   return b;
+}
+
+KinematicHolds kinematic_holds(const std::vector<Obstacle>& specs,
+                               const std::vector<ObstacleState>& bodies, const ContactSheet& sheet,
+                               double t1, double dt) {
+  const std::size_t N = static_cast<std::size_t>(sheet.x.rows());
+  // Per node: the nearest kinematic body in reach, by how far the node is past its margin.
+  std::vector<double> best(N, std::numeric_limits<double>::infinity());
+  std::vector<std::size_t> body(N, 0);
+  std::vector<Vec3> normal(N, Vec3::Zero());
+  std::vector<double> margin(N, 0.0);
+  for (std::size_t k = 0; k < bodies.size(); ++k) {
+    if (specs[k].dynamic) continue;
+    const ObstacleState& ob = bodies[k];
+    const std::vector<double> allowance =
+        ob.shape->chord_allowance(ob.pose, sheet.x, sheet.triangles, sheet.margin);
+    for (std::size_t n = 0; n < N; ++n) {
+      if (sheet.pinned[n]) continue;
+      const double m = sheet.margin + (allowance.empty() ? 0.0 : allowance[n]);
+      Vec3 nrm;
+      const double d =
+          ob.shape->signed_distance(ob.pose, sheet.x.row(static_cast<Eigen::Index>(n)), &nrm);
+      if (d < kHoldReach * m && d - m < best[n]) {
+        best[n] = d - m;
+        body[n] = k;
+        normal[n] = nrm;
+        margin[n] = m;
+      }
+    }
+  }
+  // And the corners of triangles that a kinematic body's edge or tip rests on, held along
+  // the direction the triangle is pushed off it.
+  std::vector<int> listed;
+  for (std::size_t n = 0; n < N; ++n)
+    if (std::isfinite(best[n])) listed.push_back(static_cast<int>(n));
+  for (std::size_t k = 0; k < bodies.size(); ++k) {
+    if (specs[k].dynamic) continue;
+    std::vector<Vec3> normals(listed.size(), Vec3::Zero());
+    const std::size_t before = listed.size();
+    face_contact_nodes(*bodies[k].shape, bodies[k].pose, sheet.x, sheet.pinned, sheet.triangles,
+                       kHoldReach * sheet.margin, &listed, &normals);
+    for (std::size_t j = before; j < listed.size(); ++j) {
+      const std::size_t n = static_cast<std::size_t>(listed[j]);
+      best[n] = 0.0;
+      body[n] = k;
+      normal[n] = normals[j];
+      margin[n] = sheet.margin;
+    }
+  }
+  KinematicHolds out;
+  for (std::size_t n = 0; n < N; ++n) {
+    if (!std::isfinite(best[n])) continue;
+    const std::size_t k = body[n];
+    const ObstacleState& ob = bodies[k];
+    // The surface's velocity at the node over the substep: the reference point's, plus the
+    // turn's ω × r.
+    const RigidPose end = kinematic_pose(specs[k], ob, t1);
+    const Vec3 ref_start = ob.pose.apply(ob.reference), ref_end = end.apply(ob.reference);
+    const Eigen::AngleAxisd turn(Mat3(end.rotation * ob.pose.rotation.transpose()));
+    const Vec3 omega = (turn.angle() / dt) * turn.axis();
+    const Vec3 x = sheet.x.row(static_cast<Eigen::Index>(n)).transpose();
+    const Vec3 surface = (ref_end - ref_start) / dt + omega.cross(x - ref_start);
+    // A node already leaving the surface is not resting on it (a held node's own speed along
+    // the normal is zero to rounding, and rounding must not decide).
+    const Vec3 v = sheet.v.row(static_cast<Eigen::Index>(n)).transpose();
+    if ((v - surface).dot(normal[n]) > kLeavingSpeed * margin[n] / dt) continue;
+    out.holds.nodes.push_back(static_cast<int>(n));
+    out.holds.normals.push_back(normal[n]);
+    out.holds.normal_speed.push_back(surface.dot(normal[n]));
+    out.body.push_back(k);
+    out.surface_velocity.push_back(surface);
+  }
+  return out;
+}
+
+void finish_holds(const std::vector<Obstacle>& specs, const KinematicHolds& holds, double dt,
+                  ContactSheet& sheet) {
+  const SurfaceHolds& h = holds.holds;
+  for (std::size_t k = 0; k < h.force.size(); ++k) {
+    const int i = h.nodes[k];
+    const Vec3& n = h.normals[k];
+    const double m = sheet.mass[static_cast<std::size_t>(i)];
+    if (h.force[k] < 0.0) {
+      sheet.v.row(i) -= (h.force[k] * dt / m) * n.transpose();
+      continue;
+    }
+    const Vec3 v_rel = sheet.v.row(i).transpose() - holds.surface_velocity[k];
+    const Vec3 across = v_rel - v_rel.dot(n) * n;
+    const double speed = across.norm();
+    if (!(speed > 0.0)) continue;
+    const double taken = std::min(speed, specs[holds.body[k]].friction * h.force[k] * dt / m);
+    sheet.v.row(i) -= (taken / speed) * across.transpose();
+  }
+}
+
+int count_held(const KinematicHolds& holds, const std::vector<char>& touched) {
+  int count = 0;
+  for (std::size_t k = 0; k < holds.holds.held.size(); ++k)
+    count += holds.holds.held[k] && !touched[static_cast<std::size_t>(holds.holds.nodes[k])];
+  return count;
 }
 
 BodyShares body_shares(const std::vector<Obstacle>& specs, const std::vector<ObstacleState>& bodies,
@@ -223,6 +332,12 @@ int push_sheet_out(const std::vector<Obstacle>& specs, double t, double dt,
     contacts += collide(specs[k], bodies[k], bodies[k].pose, vel, dt, x_now, sheet, touched);
   }
   return contacts;
+}
+
+int push_out_of_moving_bodies(const std::vector<Obstacle>& specs, double t, double dt,
+                              std::vector<ObstacleState>& bodies, ContactSheet sheet) {
+  sheet.margin = 0.0;
+  return push_sheet_out(specs, t, dt, bodies, sheet, true);
 }
 
 int count_conflicts(const SheetModel& model, const Points3& x, const std::vector<char>& touched,

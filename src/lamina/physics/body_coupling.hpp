@@ -42,6 +42,14 @@ struct BodyShares {
   std::vector<std::size_t> body;
 };
 
+/// The nodes that rest on kinematic bodies at the substep's start, held against them in the
+/// velocity solve (SurfaceHolds), with the body and its surface's velocity at each.
+struct KinematicHolds {
+  SurfaceHolds holds;
+  std::vector<std::size_t> body;       ///< obstacle index of each hold
+  std::vector<Vec3> surface_velocity;  ///< the body's surface velocity at each node, m/s
+};
+
 /// Where kinematic obstacle `body` is at time t (its keyframes about its reference point).
 RigidPose kinematic_pose(const Obstacle& spec, const ObstacleState& body, double t);
 
@@ -57,6 +65,26 @@ int collide(const Obstacle& spec, ObstacleState& body, const RigidPose& end, con
 
 /// The nodes touching dynamic obstacle `body` and its mass split among them.
 BodyShare body_share(const Obstacle& spec, const ObstacleState& body, const ContactSheet& sheet);
+
+/// The unpinned nodes resting on a kinematic body where the substep from t1 − dt to t1
+/// starts, each held against its nearest body: along the body's normal it moves with the
+/// surface. Resting are nodes within a tenth of their contact margin of it, and the corners
+/// of triangles its edges and tips bear on (face_contact_nodes), held along the direction
+/// their triangle is pushed off; a node already moving away from the surface is not.
+KinematicHolds kinematic_holds(const std::vector<Obstacle>& specs,
+                               const std::vector<ObstacleState>& bodies, const ContactSheet& sheet,
+                               double t1, double dt);
+
+/// The holds after the solve. Coulomb friction: each pressed node's speed across its normal,
+/// relative to the surface, drops by at most μ·force·Δt/m (never reversed). A hold that
+/// still pulled its node onto the body (SurfaceHolds::force < 0) gives the node back the
+/// speed away from it that the pull took, so that it leaves and is not held again.
+void finish_holds(const std::vector<Obstacle>& specs, const KinematicHolds& holds, double dt,
+                  ContactSheet& sheet);
+
+/// The nodes held through the solve that contact did not push out afterwards (`touched`,
+/// |N|): the rest of the substep's node contacts with kinematic bodies.
+int count_held(const KinematicHolds& holds, const std::vector<char>& touched);
 
 /// Every dynamic body's share, for the bodies that touch the sheet.
 BodyShares body_shares(const std::vector<Obstacle>& specs, const std::vector<ObstacleState>& bodies,
@@ -103,6 +131,14 @@ int settle_bodies(const std::vector<Obstacle>& specs, const std::vector<Vec3>& l
 int push_sheet_out(const std::vector<Obstacle>& specs, double t, double dt,
                    std::vector<ObstacleState>& bodies, ContactSheet& sheet,
                    bool moving_only = false);
+
+/// After self-contact moved nodes: every body that moved over [t − dt, t] (a flap making room
+/// beside a rising box may have been moved into it) pushes the nodes inside it out, to its
+/// surface only (no margin). A body at rest is left alone: a sheet lying on a floor, pushed a
+/// little into the floor's margin by a flap landing on it, is met by the floor before the
+/// next substep's self-contact, not pushed back through the flap now. Returns the contacts.
+int push_out_of_moving_bodies(const std::vector<Obstacle>& specs, double t, double dt,
+                              std::vector<ObstacleState>& bodies, ContactSheet sheet);
 
 /// Membrane elements with a node in `touched` (|N| flags) stretched past `stretch_hi` by more
 /// than a small slack: where contact and strain limiting could not both hold.

@@ -11,6 +11,63 @@ namespace lamina {
 
 namespace {
 
+/// Solves repeated after releasing the holds that pull, at most; a hold still pulling after
+/// them is let go after the step (finish_holds in body_coupling).
+constexpr int kHoldReleasePasses = 1;
+
+// The blocks of A in the rows and columns of some nodes, with their values when taken: what
+// holding those nodes changes, and puts back.
+struct HeldBlocks {
+  std::vector<int> block, row, col;
+  std::vector<Mat3> saved;
+};
+
+HeldBlocks held_blocks(const BlockMatrix& A, const std::vector<int>& nodes) {
+  const std::vector<int>& start = A.row_start();
+  const std::vector<int>& cols = A.cols();
+  std::vector<std::array<int, 3>> found;  // block, row, column
+  for (int i : nodes)
+    for (int k = start[static_cast<std::size_t>(i)]; k < start[static_cast<std::size_t>(i) + 1];
+         ++k) {
+      const int j = cols[static_cast<std::size_t>(k)];
+      found.push_back({k, i, j});
+      if (j != i) found.push_back({A.find(j, i), j, i});
+    }
+  std::sort(found.begin(), found.end());
+  found.erase(std::unique(found.begin(), found.end()), found.end());
+  HeldBlocks h;
+  for (const auto& f : found) {
+    h.block.push_back(f[0]);
+    h.row.push_back(f[1]);
+    h.col.push_back(f[2]);
+    h.saved.push_back(A.block(f[0]));
+  }
+  return h;
+}
+
+// The taken blocks become S A S + D: S = I − nnᵀ on the rows and columns of nodes with a
+// slide normal n (I elsewhere), D = d·nnᵀ on their diagonal blocks, d a third of the block's
+// trace, so that the normal rows stay regular and of the matrix's scale.
+void project_on_slides(const HeldBlocks& h, const std::vector<Vec3>& slide, BlockMatrix& A) {
+  auto S = [&](int i) -> Mat3 {
+    const Vec3& n = slide[static_cast<std::size_t>(i)];
+    return Mat3::Identity() - n * n.transpose();
+  };
+  for (std::size_t k = 0; k < h.block.size(); ++k) {
+    const int i = h.row[k], j = h.col[k];
+    Mat3 B = S(i) * h.saved[k] * S(j);
+    if (i == j) {
+      const Vec3& n = slide[static_cast<std::size_t>(i)];
+      B += (h.saved[k].trace() / 3.0) * n * n.transpose();
+    }
+    A.block(h.block[k]) = B;
+  }
+}
+
+void restore(const HeldBlocks& h, BlockMatrix& A) {
+  for (std::size_t k = 0; k < h.block.size(); ++k) A.block(h.block[k]) = h.saved[k];
+}
+
 // The nodes the springs join into chains (one vertex's nodes through the layers), each
 // chain of 2 to Amg::kMaxGroup nodes once, by union–find, ordered by their smallest node.
 std::vector<std::vector<int>> spring_groups(const SheetModel& model) {
@@ -190,7 +247,7 @@ AddedMass AddedMass::from(const std::vector<BodyShare>& shares, int n) {
 
 StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::vector<char>& pinned,
                             const Points3& target, const StepOptions& opt, Points3& reaction,
-                            std::vector<BodyShare>* shares) {
+                            std::vector<BodyShare>* shares, SurfaceHolds* holds) {
   const auto step_start = std::chrono::steady_clock::now();
   const int N = model.num_nodes();
   const double dt = opt.dt;
@@ -207,12 +264,22 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
   right_hand_side(model, s, pinned, target, dt, f, shares ? &share_rhs : nullptr, rhs, vel);
   const auto solve_start = std::chrono::steady_clock::now();
   report.assembly_seconds = std::chrono::duration<double>(solve_start - step_start).count();
-  solve_velocity(pinned, s.x, opt, rhs, solve_start, vel, report);
+  double hold_work = 0.0;
+  if (holds && !holds->nodes.empty()) {
+    hold_work = solve_with_holds(pinned, s.x, opt, rhs, *holds, vel, report);
+  } else {
+    if (holds) {
+      holds->force.clear();
+      holds->held.clear();
+    }
+    solve_velocity(pinned, s.x, opt, rhs, solve_start, nullptr, vel, report);
+  }
   report.solve_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
 
   pinned_reaction(pinned, vel, rhs, dt, reaction);
   report.energy = solve_energy(model, s, pinned, opt, vel, rhs, shares);
+  report.energy.contact = hold_work;
   if (shares) share_impulses(vel, opt, *shares);
   advance_nodes(model, pinned, target, dt, vel, s);
   return report;
@@ -332,7 +399,8 @@ Eigen::VectorXd Integrator::add_body_shares(const std::vector<BodyShare>* shares
 void Integrator::solve_velocity(const std::vector<char>& pinned, const Points3& x,
                                 const StepOptions& opt, const Eigen::VectorXd& rhs,
                                 std::chrono::steady_clock::time_point solve_start,
-                                Eigen::VectorXd& vel, StepReport& report) {
+                                const std::vector<Vec3>* slide, Eigen::VectorXd& vel,
+                                StepReport& report) {
   const int N = A_.block_rows();
   Preconditioner* P = nullptr;
   const Eigen::VectorXd vel_start = vel;
@@ -370,20 +438,92 @@ void Integrator::solve_velocity(const std::vector<char>& pinned, const Points3& 
     for (int i = 0; i < N; ++i) all_rows_[static_cast<std::size_t>(i)] = i;
   }
   A_rows_.gather_rows(A_, all_rows_, same_pattern);
-  report.pcg = pcg_solve(A_rows_, rhs, vel, pinned, opt.pcg_tolerance, opt.pcg_max_iterations, *P);
+  report.pcg =
+      pcg_solve(A_rows_, rhs, vel, pinned, opt.pcg_tolerance, opt.pcg_max_iterations, *P, slide);
   if (!fresh && (report.pcg.breakdown || !report.pcg.converged)) {
     // A stale hierarchy that did not do: rebuild it and solve again from the same start.
     vel = vel_start;
     full_setup();
     fresh = true;
     report.pcg =
-        pcg_solve(A_rows_, rhs, vel, pinned, opt.pcg_tolerance, opt.pcg_max_iterations, *P);
+        pcg_solve(A_rows_, rhs, vel, pinned, opt.pcg_tolerance, opt.pcg_max_iterations, *P, slide);
   }
   if (opt.preconditioner == PreconditionerKind::Amg) {
     if (fresh) amg_fresh_iterations_ = report.pcg.iterations;
     amg_last_iterations_ = report.pcg.iterations;
   }
   report.preconditioner_reused = !fresh;
+}
+
+double Integrator::solve_with_holds(const std::vector<char>& pinned, const Points3& x,
+                                    const StepOptions& opt, const Eigen::VectorXd& rhs,
+                                    SurfaceHolds& holds, Eigen::VectorXd& vel, StepReport& report) {
+  const int N = A_.block_rows();
+  const std::size_t H = holds.nodes.size();
+  // v = y + z: z the holds' prescribed velocities along their normals, y what is solved for,
+  // across the normals. The system for y is the projected S A S y = S (b − A z), S = I − nnᵀ
+  // at held nodes, their normal rows kept regular by d·nnᵀ (d of the matrix's scale). The
+  // multigrid is built on that matrix, so it knows the holds.
+  const HeldBlocks blocks = held_blocks(A_, holds.nodes);
+  std::vector<char> held(H, 1);
+  std::vector<Vec3> slide(static_cast<std::size_t>(N), Vec3::Zero());
+  Eigen::VectorXd z(3 * N), Az, rhs_y(3 * N);
+  holds.force.assign(H, 0.0);
+  PcgResult total;
+  double setup_seconds = 0.0;
+  for (int pass = 0;; ++pass) {
+    z.setZero();
+    for (std::size_t k = 0; k < H; ++k) {
+      const int i = holds.nodes[k];
+      slide[static_cast<std::size_t>(i)] = held[k] ? holds.normals[k] : Vec3::Zero();
+      if (!held[k]) continue;
+      const Vec3& n = holds.normals[k];
+      z.segment<3>(3 * i) = holds.normal_speed[k] * n;
+      vel.segment<3>(3 * i) -= n.dot(vel.segment<3>(3 * i)) * n;
+    }
+    A_.multiply(z, Az);
+    parallel_for(N, [&](std::ptrdiff_t i) {
+      const Vec3& n = slide[static_cast<std::size_t>(i)];
+      Vec3 r = rhs.segment<3>(3 * i) - Az.segment<3>(3 * i);
+      if (!pinned[static_cast<std::size_t>(i)]) r -= n.dot(r) * n;
+      rhs_y.segment<3>(3 * i) = r;
+    });
+    project_on_slides(blocks, slide, A_);
+    // Each pass builds the multigrid for its own holds: a pass that reused the last one's
+    // took more iterations than the setup saved.
+    const auto pass_start = std::chrono::steady_clock::now();
+    solve_velocity(pinned, x, opt, rhs_y, pass_start, &slide, vel, report);
+    setup_seconds += report.setup_seconds;
+    total.iterations += report.pcg.iterations;
+    total.relative_residual = report.pcg.relative_residual;
+    total.converged = report.pcg.converged;
+    total.breakdown = report.pcg.breakdown;
+    restore(blocks, A_);
+    vel += z;
+    // A hold whose force would pull its node onto the body is let go, and the sheet solved
+    // again without it.
+    bool released = false;
+    for (std::size_t k = 0; k < H; ++k) {
+      if (!held[k]) continue;
+      const int i = holds.nodes[k];
+      holds.force[k] =
+          holds.normals[k].dot(A_.multiply_row(i, vel) - rhs.segment<3>(3 * i)) / opt.dt;
+      if (holds.force[k] < 0.0 && pass < kHoldReleasePasses) {
+        held[k] = 0;
+        holds.force[k] = 0.0;
+        released = true;
+      }
+    }
+    if (!released) break;
+  }
+  report.pcg = total;
+  report.setup_seconds = setup_seconds;
+  holds.held = held;
+  // The holds' work over the step: v⁺·(force) Δt.
+  double work = 0.0;
+  for (std::size_t k = 0; k < H; ++k)
+    work += opt.dt * holds.force[k] * holds.normals[k].dot(vel.segment<3>(3 * holds.nodes[k]));
+  return work;
 }
 
 namespace {

@@ -37,6 +37,24 @@ struct BodyShare {
   Vec3 solve_impulse = Vec3::Zero();
 };
 
+/// Nodes resting on kinematic bodies, held against them inside the velocity solve: each node's
+/// velocity along its body's outward normal n is prescribed, its motion across n is solved
+/// for (the filtered PCG of Baraff & Witkin 1998). Contact that only moved nodes back out
+/// after the solve let the sheet's tension pull them in again every substep, and the solve
+/// released what the push-out had stored: a sheet draped over a rod gained energy until it
+/// blew up. A hold the sheet would pull off the body (a force pulling the node onto it) is
+/// released and the solve repeated, so contact never sticks.
+struct SurfaceHolds {
+  std::vector<int> nodes;            ///< unpinned nodes, each at most once
+  std::vector<Vec3> normals;         ///< unit outward normals of the body at them (world)
+  std::vector<double> normal_speed;  ///< the velocity along n each is given (m/s)
+  /// Out: the force along n each took from its body (N), 0 where the hold was released;
+  /// negative only where a hold still pulled after the last release.
+  std::vector<double> force;
+  /// Out: 1 where the node was held through the solve, 0 where its hold was released.
+  std::vector<char> held;
+};
+
 /// Per-node 3×3 mass added by body shares: Σ μ n nᵀ over the shares holding node i. Nodes
 /// in no share have no entry (slot −1).
 struct AddedMass {
@@ -98,10 +116,12 @@ class Integrator {
   /// velocity becomes (target − x)/Δt). Fills `reaction` (|N|×3) with the force each pinned
   /// node receives from its handle (zero elsewhere).
   /// With `shares`, each share's nodes carry their part of a body's mass (BodyShare) and its
-  /// solve_impulse is filled in.
+  /// solve_impulse is filled in. With `holds`, those nodes move along their normals as told
+  /// while the sheet presses them onto their bodies (SurfaceHolds), and their forces are
+  /// filled in; the holds' work is the step's EnergyFlows::contact.
   StepReport step(const SheetModel& model, SheetState& s, const std::vector<char>& pinned,
                   const Points3& target, const StepOptions& opt, Points3& reaction,
-                  std::vector<BodyShare>* shares = nullptr);
+                  std::vector<BodyShare>* shares = nullptr, SurfaceHolds* holds = nullptr);
 
   /// The paper's explicit bending stage: v += Δt M⁻¹ f_b(x), x += Δt² M⁻¹ f_b(x) (free nodes).
   void explicit_bending(const SheetModel& model, SheetState& s, const std::vector<char>& pinned,
@@ -136,10 +156,17 @@ class Integrator {
   Eigen::VectorXd add_body_shares(const std::vector<BodyShare>* shares, int N,
                                   const StepOptions& opt);
   /// Sets up the preconditioner (reusing the multigrid hierarchy where allowed) and solves
-  /// A_ vel = rhs from vel by PCG; fills report's pcg, setup time and reuse flag.
+  /// A_ vel = rhs from vel by PCG, nodes with a `slide` normal (|N|, or null) across it only;
+  /// fills report's pcg, setup time and reuse flag.
   void solve_velocity(const std::vector<char>& pinned, const Points3& x, const StepOptions& opt,
                       const Eigen::VectorXd& rhs, std::chrono::steady_clock::time_point solve_start,
-                      Eigen::VectorXd& vel, StepReport& report);
+                      const std::vector<Vec3>* slide, Eigen::VectorXd& vel, StepReport& report);
+  /// Solves with `holds` held (vel already moves them as told): releases every hold whose
+  /// force would pull its node onto the body and solves again, a few times at most; fills the
+  /// holds' forces and returns their work v⁺·(A v⁺ − b) over the step.
+  double solve_with_holds(const std::vector<char>& pinned, const Points3& x, const StepOptions& opt,
+                          const Eigen::VectorXd& rhs, SurfaceHolds& holds, Eigen::VectorXd& vel,
+                          StepReport& report);
   /// The step's energy flows (StepReport::energy) from the state before it (s) and the
   /// solved velocities (vel), with `rhs` the solve's right-hand side. Backward Euler's identity
   /// v⁺ᵀ(A v⁺ − b) = W_handles splits, with M, K̂ and the shares' mass, into

@@ -48,10 +48,22 @@ void product(const SweepMatrix& rows, const Eigen::VectorXd& x, Eigen::VectorXd&
 template <class Matrix>
 PcgResult solve(const Matrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
                 const std::vector<char>& fixed, double tolerance, int max_iterations,
-                const Preconditioner& P) {
+                const Preconditioner& P, const std::vector<Vec3>* slide) {
   const int n = A.block_rows();
   PcgResult res;
   auto is_free = [&](std::ptrdiff_t i) { return fixed[static_cast<std::size_t>(i)] == 0; };
+  // A sliding node's vectors lose their part along its normal (the few sliding nodes listed
+  // once, then visited in order).
+  std::vector<int> sliding;
+  if (slide)
+    for (int i = 0; i < n; ++i)
+      if ((*slide)[static_cast<std::size_t>(i)].squaredNorm() > 0.0) sliding.push_back(i);
+  auto filter = [&](Eigen::VectorXd& u) {
+    for (int i : sliding) {
+      const Vec3& m = (*slide)[static_cast<std::size_t>(i)];
+      u.segment<3>(3 * i) -= m.dot(u.segment<3>(3 * i)) * m;
+    }
+  };
   auto dot = [&](const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
     return parallel_sum(n, [&](std::ptrdiff_t i) {
       return is_free(i) ? u.segment<3>(3 * i).dot(v.segment<3>(3 * i)) : 0.0;
@@ -67,7 +79,9 @@ PcgResult solve(const Matrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
       r.segment<3>(3 * i).setZero();
     }
   });
+  filter(r);
   P.apply(r, z);
+  filter(z);
   const double bnorm = std::sqrt(dot(b, b));
   // With b = 0 on the free rows the answer is still not x = 0 when fixed rows move, so the
   // tolerance becomes absolute there.
@@ -88,7 +102,9 @@ PcgResult solve(const Matrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
       x.segment<3>(3 * i) += alpha * p.segment<3>(3 * i);
       r.segment<3>(3 * i) -= alpha * q.segment<3>(3 * i);
     });
+    filter(r);
     P.apply(r, z);
+    filter(z);
     const double rz_new = dot(r, z);
     const double beta = rz_new / rz;
     rz = rz_new;
@@ -107,14 +123,14 @@ PcgResult solve(const Matrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
 
 PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
                     const std::vector<char>& fixed, double tolerance, int max_iterations,
-                    const Preconditioner& P) {
-  return solve(A, b, x, fixed, tolerance, max_iterations, P);
+                    const Preconditioner& P, const std::vector<Vec3>* slide) {
+  return solve(A, b, x, fixed, tolerance, max_iterations, P, slide);
 }
 
 PcgResult pcg_solve(const SweepMatrix& rows, const Eigen::VectorXd& b, Eigen::VectorXd& x,
                     const std::vector<char>& fixed, double tolerance, int max_iterations,
-                    const Preconditioner& P) {
-  return solve(rows, b, x, fixed, tolerance, max_iterations, P);
+                    const Preconditioner& P, const std::vector<Vec3>* slide) {
+  return solve(rows, b, x, fixed, tolerance, max_iterations, P, slide);
 }
 
 PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,

@@ -44,16 +44,21 @@ class BlockJacobi final : public Preconditioner {
 /// Solves A x = b for the rows of nodes with fixed[i] == 0, starting from x (warm start), with
 /// the preconditioner P set up from the same A and fixed mask. Stops when |r| ≤ tolerance·|b|
 /// (free rows) or after max_iterations.
+///
+/// With `slide` (|N| entries), a node whose entry is a unit vector n keeps x's component along
+/// n from the start and is solved for in the plane across n only: residual, preconditioned
+/// residual and search direction are filtered by I − nnᵀ there (Baraff & Witkin's filter for
+/// a node held against a surface). A zero entry leaves the node free.
 PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
                     const std::vector<char>& fixed, double tolerance, int max_iterations,
-                    const Preconditioner& P);
+                    const Preconditioner& P, const std::vector<Vec3>* slide = nullptr);
 
 /// As above, with A given as its rows in their own order (`rows` gathered from A with rows
 /// 0, 1, …, |N| − 1): the same products, so the same bits, in a layout that multiplies
 /// faster. Worth the copy when the solve takes more than a few iterations.
 PcgResult pcg_solve(const SweepMatrix& rows, const Eigen::VectorXd& b, Eigen::VectorXd& x,
                     const std::vector<char>& fixed, double tolerance, int max_iterations,
-                    const Preconditioner& P);
+                    const Preconditioner& P, const std::vector<Vec3>* slide = nullptr);
 
 /// As above with a 3×3 block-Jacobi preconditioner built here.
 PcgResult pcg_solve(const BlockMatrix& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,

@@ -243,18 +243,12 @@ void Simulation::self_contact(double t1, const Points3& x_start, const std::vect
                                   dt, options);
   });
   stats.self_contact += report;
-  // The response may have moved nodes into a body that moved in the substep (a flap making
-  // room beside a rising box): such a body pushes the nodes inside it out, to its surface
-  // only. A body at rest is left alone: a sheet lying on a floor, pushed a little into the
-  // floor's margin by a flap landing on it, is met by the floor before the next substep's
-  // self-contact, not pushed back through the flap now.
-  if (report.contacts + report.ccd_hits + report.zones > 0 && !scene_.obstacles.empty()) {
-    ContactSheet contact = contact_sheet();
-    contact.margin = 0.0;
+  // The response may have moved nodes into a body that moved in the substep.
+  if (report.contacts + report.ccd_hits + report.zones > 0 && !scene_.obstacles.empty())
     stats.energy_flows.contact += energy_change_of([&] {
-      stats.contacts += push_sheet_out(scene_.obstacles, t1, dt, obstacles_, contact, true);
+      stats.contacts +=
+          push_out_of_moving_bodies(scene_.obstacles, t1, dt, obstacles_, contact_sheet());
     });
-  }
   check_finite("self-contact");
 }
 
@@ -374,9 +368,13 @@ std::vector<char> Simulation::substep(double t0, double dt, const Points3& x_sta
   // Dynamic bodies lend their mass to the nodes that touch them (BodyShare), so the solve and
   // the strain limiter push back on the whole body, not on a few grams of sheet.
   BodyShares shares = body_shares(scene_.obstacles, obstacles_, contact);
+  // Nodes resting on kinematic bodies are held against them inside the solve.
+  KinematicHolds holds = kinematic_holds(scene_.obstacles, obstacles_, contact, t1, dt);
   // Implicit membrane, springs, damping, gravity (and bending unless explicit).
   Points3 reaction;
-  solve_dynamics(dt, target, shares, reaction, stats);
+  solve_dynamics(dt, target, shares, holds.holds, reaction, stats);
+  stats.energy_flows.contact +=
+      energy_change_of([&] { finish_holds(scene_.obstacles, holds, dt, contact); });
   // Dynamic bodies move first and push the sheet out where they end, so that the limiter
   // below sees the sheet they stretched and can push back on them (their nodes carry their
   // mass); kinematic bodies, which the sheet cannot move, are met after it.
@@ -407,6 +405,7 @@ std::vector<char> Simulation::substep(double t0, double dt, const Points3& x_sta
                                       obstacles_, contact, touched);
     });
   stats.contact_ms += ms_since(t_step);
+  stats.contacts += count_held(holds, touched);
   check_finite("collisions");
   stats.contact_limit_conflicts +=
       count_conflicts(sheet.model, sheet.state.x, touched, scene_.solver.strain_limit.y());
@@ -427,7 +426,7 @@ std::vector<char> Simulation::substep(double t0, double dt, const Points3& x_sta
 }
 
 void Simulation::solve_dynamics(double dt, const Points3& target, BodyShares& shares,
-                                Points3& reaction, FrameStats& stats) {
+                                SurfaceHolds& holds, Points3& reaction, FrameStats& stats) {
   SheetData& sheet = sheet_;
   StepOptions options = step_options(scene_, dt);
   options.reuse_preconditioner =
@@ -440,7 +439,7 @@ void Simulation::solve_dynamics(double dt, const Points3& target, BodyShares& sh
       options.implicit_bending ? 0.0 : bending_energy(sheet.model, sheet.state.x);
   const StepReport rep =
       integrator_->step(sheet.model, sheet.state, sheet.held.pinned, target, options, reaction,
-                        shares.shares.empty() ? nullptr : &shares.shares);
+                        shares.shares.empty() ? nullptr : &shares.shares, &holds);
   stats.pcg_iterations += rep.pcg.iterations;
   stats.coarse_levels_built += rep.preconditioner_reused ? 0 : 1;
   stats.energy_flows += rep.energy;

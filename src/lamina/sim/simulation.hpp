@@ -102,9 +102,10 @@ class Simulation {
   /// One substep of Δt from t0, the sheet at x_start: dynamics, bodies, strain limiting,
   /// contact, layers, springs. Returns the nodes dynamic bodies carried along (per node).
   std::vector<char> substep(double t0, double dt, const Points3& x_start, FrameStats& stats);
-  /// The velocity solve of a substep towards the handles' targets; fills `reaction`.
-  void solve_dynamics(double dt, const Points3& target, BodyShares& shares, Points3& reaction,
-                      FrameStats& stats);
+  /// The velocity solve of a substep towards the handles' targets, with `holds` held against
+  /// their bodies; fills `reaction` and the holds' forces.
+  void solve_dynamics(double dt, const Points3& target, BodyShares& shares, SurfaceHolds& holds,
+                      Points3& reaction, FrameStats& stats);
   /// Strain limiting, the handles' share of it and the dynamic bodies it pushes back; returns
   /// per obstacle how far the limiter moved it.
   std::vector<Vec3> limit_strain(double dt, const Points3& x_unlimited, const Points3& reaction,
