@@ -269,11 +269,12 @@ TEST(Squeeze, NodeBetweenTwoObstaclesEndsInTheGapNotInsideEither) {
 // tests/scenes/plain/rod_fold.json: a 90 × 40 cm sheet of the default paper dropped 3.5 cm
 // onto a 3 cm square rod, a floor below, folding over the rod and onto the floor. Contact
 // that only pushed nodes back out after the solve pumped energy into it: at 2 cm elements
-// the stretch reached 12.6 by frame 8, with 30 J of contact work into a sheet that held
-// 0.24 J. With the resting nodes held inside the solve it comes to rest (measured: stretch
-// at most 1.06, no contact–limiter conflict, the energy never rising by more than 0.13 mJ
-// a frame, kinetic energy 0.02 mJ at frame 30). Fracture off: under the defaults the sheet
-// also tears where it creases on the floor (docs/dynamics.md, *Contact held in the solve*).
+// the stretch reached 12.6 by frame 8, and the sheet's energy 31 J from the 0.24 J it was
+// dropped with. With the resting nodes held inside the solve it comes to rest (measured:
+// stretch at most 1.06, no contact–limiter conflict, the energy never rising by more than
+// 0.13 mJ a frame, kinetic energy 0.02 mJ at frame 30, no crossing). Fracture off: under the
+// defaults the sheet also tears where it creases on the floor (docs/dynamics.md, *Contact
+// held in the solve*).
 TEST(RodFold, ASheetDroppedOverARodComesToRestWithoutContactPumpingEnergy) {
   Scene scene = load_scene(test::source_dir() / "tests" / "scenes" / "plain" / "rod_fold.json",
                            {"fracture.enabled=false"});
@@ -284,6 +285,9 @@ TEST(RodFold, ASheetDroppedOverARodComesToRestWithoutContactPumpingEnergy) {
     st = sim.advance_frame();
     ASSERT_LT(st.max_stretch, 1.1) << "frame " << f + 1;
     EXPECT_EQ(st.contact_limit_conflicts, 0) << "frame " << f + 1;
+    // Where it folds onto itself on the floor, self-contact keeps it apart (up to 327
+    // contacts a frame, measured).
+    EXPECT_EQ(st.self_intersections.total(), 0) << "frame " << f + 1;
     EXPECT_LT(std::abs(st.energy_flows.contact), 0.1) << "frame " << f + 1;
     const double total = st.energy_end.total();
     EXPECT_LT(total, previous + 1e-3) << "frame " << f + 1;
