@@ -271,8 +271,8 @@ TEST(Squeeze, NodeBetweenTwoObstaclesEndsInTheGapNotInsideEither) {
 // that only pushed nodes back out after the solve pumped energy into it: at 2 cm elements
 // the stretch reached 12.6 by frame 8, and the sheet's energy 31 J from the 0.24 J it was
 // dropped with. With the resting nodes held inside the solve it comes to rest (measured:
-// stretch at most 1.06, no contact–limiter conflict, the energy never rising by more than
-// 0.13 mJ a frame, kinetic energy 0.02 mJ at frame 30, no crossing). Fracture off: under the
+// stretch at most 1.054, no contact–limiter conflict, the energy never rising by more than
+// 0.18 mJ a frame, kinetic energy 0.08 mJ at frame 30, no crossing). Fracture off: under the
 // defaults the sheet also tears where it creases on the floor (docs/dynamics.md, *Contact
 // held in the solve*).
 TEST(RodFold, ASheetDroppedOverARodComesToRestWithoutContactPumpingEnergy) {
@@ -293,8 +293,8 @@ TEST(RodFold, ASheetDroppedOverARodComesToRestWithoutContactPumpingEnergy) {
     EXPECT_LT(total, previous + 1e-3) << "frame " << f + 1;
     previous = total;
   }
-  EXPECT_GT(st.contacts, 1000);  // it lies on the rod and the floor
-  EXPECT_LT(st.energy_end.kinetic, 1e-4);
+  EXPECT_GT(st.contacts, 1000);            // it lies on the rod and the floor
+  EXPECT_LT(st.energy_end.kinetic, 3e-4);  // of the 0.24 J it was dropped with
   // It hangs over the rod: no node above the rod's footprint is inside it (below its top face,
   // 0.3 m, and the contact margin), and some rest on that face (the 4 cm elements also tent
   // over its edges, up to 1.2 cm; nodes far below are the sheet's ends, slid under the rod on

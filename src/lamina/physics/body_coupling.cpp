@@ -187,8 +187,8 @@ void finish_holds(const std::vector<Obstacle>& specs, const KinematicHolds& hold
 
 int count_held(const KinematicHolds& holds, const std::vector<char>& touched) {
   int count = 0;
-  for (std::size_t k = 0; k < holds.holds.held.size(); ++k)
-    count += holds.holds.held[k] && !touched[static_cast<std::size_t>(holds.holds.nodes[k])];
+  for (std::size_t k = 0; k < holds.holds.force.size(); ++k)
+    count += !touched[static_cast<std::size_t>(holds.holds.nodes[k])];
   return count;
 }
 

@@ -77,8 +77,8 @@ KinematicHolds kinematic_holds(const std::vector<Obstacle>& specs,
 
 /// The holds after the solve. Coulomb friction: each pressed node's speed across its normal,
 /// relative to the surface, drops by at most μ·force·Δt/m (never reversed). A hold that
-/// still pulled its node onto the body (SurfaceHolds::force < 0) gives the node back the
-/// speed away from it that the pull took, so that it leaves and is not held again.
+/// pulled its node onto the body (SurfaceHolds::force < 0) gives the node back the speed away
+/// from it that the pull took, so that it leaves and is not held again.
 void finish_holds(const std::vector<Obstacle>& specs, const KinematicHolds& holds, double dt,
                   ContactSheet& sheet);
 

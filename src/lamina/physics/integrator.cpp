@@ -11,10 +11,6 @@ namespace lamina {
 
 namespace {
 
-/// Solves repeated after releasing the holds that pull, at most; a hold still pulling after
-/// them is let go after the step (finish_holds in body_coupling).
-constexpr int kHoldReleasePasses = 1;
-
 // The blocks of A in the rows and columns of some nodes, with their values when taken: what
 // holding those nodes changes, and puts back.
 struct HeldBlocks {
@@ -268,10 +264,7 @@ StepReport Integrator::step(const SheetModel& model, SheetState& s, const std::v
   if (holds && !holds->nodes.empty()) {
     hold_work = solve_with_holds(pinned, s.x, opt, rhs, *holds, vel, report);
   } else {
-    if (holds) {
-      holds->force.clear();
-      holds->held.clear();
-    }
+    if (holds) holds->force.clear();
     solve_velocity(pinned, s.x, opt, rhs, solve_start, nullptr, vel, report);
   }
   report.solve_seconds =
@@ -464,65 +457,37 @@ double Integrator::solve_with_holds(const std::vector<char>& pinned, const Point
   // across the normals. The system for y is the projected S A S y = S (b − A z), S = I − nnᵀ
   // at held nodes, their normal rows kept regular by d·nnᵀ (d of the matrix's scale). The
   // multigrid is built on that matrix, so it knows the holds.
-  const HeldBlocks blocks = held_blocks(A_, holds.nodes);
-  std::vector<char> held(H, 1);
   std::vector<Vec3> slide(static_cast<std::size_t>(N), Vec3::Zero());
-  Eigen::VectorXd z(3 * N), Az, rhs_y(3 * N);
-  holds.force.assign(H, 0.0);
-  PcgResult total;
-  double setup_seconds = 0.0;
-  for (int pass = 0;; ++pass) {
-    z.setZero();
-    for (std::size_t k = 0; k < H; ++k) {
-      const int i = holds.nodes[k];
-      slide[static_cast<std::size_t>(i)] = held[k] ? holds.normals[k] : Vec3::Zero();
-      if (!held[k]) continue;
-      const Vec3& n = holds.normals[k];
-      z.segment<3>(3 * i) = holds.normal_speed[k] * n;
-      vel.segment<3>(3 * i) -= n.dot(vel.segment<3>(3 * i)) * n;
-    }
-    A_.multiply(z, Az);
-    parallel_for(N, [&](std::ptrdiff_t i) {
-      const Vec3& n = slide[static_cast<std::size_t>(i)];
-      Vec3 r = rhs.segment<3>(3 * i) - Az.segment<3>(3 * i);
-      if (!pinned[static_cast<std::size_t>(i)]) r -= n.dot(r) * n;
-      rhs_y.segment<3>(3 * i) = r;
-    });
-    project_on_slides(blocks, slide, A_);
-    // Each pass builds the multigrid for its own holds: a pass that reused the last one's
-    // took more iterations than the setup saved.
-    const auto pass_start = std::chrono::steady_clock::now();
-    solve_velocity(pinned, x, opt, rhs_y, pass_start, &slide, vel, report);
-    setup_seconds += report.setup_seconds;
-    total.iterations += report.pcg.iterations;
-    total.relative_residual = report.pcg.relative_residual;
-    total.converged = report.pcg.converged;
-    total.breakdown = report.pcg.breakdown;
-    restore(blocks, A_);
-    vel += z;
-    // A hold whose force would pull its node onto the body is let go, and the sheet solved
-    // again without it.
-    bool released = false;
-    for (std::size_t k = 0; k < H; ++k) {
-      if (!held[k]) continue;
-      const int i = holds.nodes[k];
-      holds.force[k] =
-          holds.normals[k].dot(A_.multiply_row(i, vel) - rhs.segment<3>(3 * i)) / opt.dt;
-      if (holds.force[k] < 0.0 && pass < kHoldReleasePasses) {
-        held[k] = 0;
-        holds.force[k] = 0.0;
-        released = true;
-      }
-    }
-    if (!released) break;
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(3 * N), Az, rhs_y(3 * N);
+  for (std::size_t k = 0; k < H; ++k) {
+    const int i = holds.nodes[k];
+    const Vec3& n = holds.normals[k];
+    slide[static_cast<std::size_t>(i)] = n;
+    z.segment<3>(3 * i) = holds.normal_speed[k] * n;
+    vel.segment<3>(3 * i) -= n.dot(vel.segment<3>(3 * i)) * n;
   }
-  report.pcg = total;
-  report.setup_seconds = setup_seconds;
-  holds.held = held;
-  // The holds' work over the step: v⁺·(force) Δt.
+  A_.multiply(z, Az);
+  parallel_for(N, [&](std::ptrdiff_t i) {
+    const Vec3& n = slide[static_cast<std::size_t>(i)];
+    Vec3 r = rhs.segment<3>(3 * i) - Az.segment<3>(3 * i);
+    if (!pinned[static_cast<std::size_t>(i)]) r -= n.dot(r) * n;
+    rhs_y.segment<3>(3 * i) = r;
+  });
+  const HeldBlocks blocks = held_blocks(A_, holds.nodes);
+  project_on_slides(blocks, slide, A_);
+  const auto setup_start = std::chrono::steady_clock::now();
+  solve_velocity(pinned, x, opt, rhs_y, setup_start, &slide, vel, report);
+  restore(blocks, A_);
+  vel += z;
+  // Each hold's force along n, (A v⁺ − b)·n / Δt, and its work v⁺·force Δt.
+  holds.force.assign(H, 0.0);
   double work = 0.0;
-  for (std::size_t k = 0; k < H; ++k)
-    work += opt.dt * holds.force[k] * holds.normals[k].dot(vel.segment<3>(3 * holds.nodes[k]));
+  for (std::size_t k = 0; k < H; ++k) {
+    const int i = holds.nodes[k];
+    const Vec3& n = holds.normals[k];
+    holds.force[k] = n.dot(A_.multiply_row(i, vel) - rhs.segment<3>(3 * i)) / opt.dt;
+    work += opt.dt * holds.force[k] * n.dot(vel.segment<3>(3 * i));
+  }
   return work;
 }
 

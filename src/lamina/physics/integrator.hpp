@@ -42,17 +42,15 @@ struct BodyShare {
 /// for (the filtered PCG of Baraff & Witkin 1998). Contact that only moved nodes back out
 /// after the solve let the sheet's tension pull them in again every substep, and the solve
 /// released what the push-out had stored: a sheet draped over a rod gained energy until it
-/// blew up. A hold the sheet would pull off the body (a force pulling the node onto it) is
-/// released and the solve repeated, so contact never sticks.
+/// blew up. A hold that ends up pulling its node onto the body has its pull given back after
+/// the step (finish_holds in physics/body_coupling), so contact does not stick.
 struct SurfaceHolds {
   std::vector<int> nodes;            ///< unpinned nodes, each at most once
   std::vector<Vec3> normals;         ///< unit outward normals of the body at them (world)
   std::vector<double> normal_speed;  ///< the velocity along n each is given (m/s)
-  /// Out: the force along n each took from its body (N), 0 where the hold was released;
-  /// negative only where a hold still pulled after the last release.
+  /// Out: the force along n each took from its body (N); negative where the hold pulled the
+  /// node onto the body instead of bearing it.
   std::vector<double> force;
-  /// Out: 1 where the node was held through the solve, 0 where its hold was released.
-  std::vector<char> held;
 };
 
 /// Per-node 3×3 mass added by body shares: Σ μ n nᵀ over the shares holding node i. Nodes
@@ -161,9 +159,8 @@ class Integrator {
   void solve_velocity(const std::vector<char>& pinned, const Points3& x, const StepOptions& opt,
                       const Eigen::VectorXd& rhs, std::chrono::steady_clock::time_point solve_start,
                       const std::vector<Vec3>* slide, Eigen::VectorXd& vel, StepReport& report);
-  /// Solves with `holds` held (vel already moves them as told): releases every hold whose
-  /// force would pull its node onto the body and solves again, a few times at most; fills the
-  /// holds' forces and returns their work v⁺·(A v⁺ − b) over the step.
+  /// Solves with `holds` held along their normals as told; fills the holds' forces and returns
+  /// their work v⁺·(A v⁺ − b) over the step.
   double solve_with_holds(const std::vector<char>& pinned, const Points3& x, const StepOptions& opt,
                           const Eigen::VectorXd& rhs, SurfaceHolds& holds, Eigen::VectorXd& vel,
                           StepReport& report);
