@@ -139,19 +139,25 @@ KinematicHolds kinematic_holds(const std::vector<Obstacle>& specs,
       margin[n] = sheet.margin;
     }
   }
+  // Each kinematic body's motion over the substep: its reference point's start and velocity,
+  // and the angular velocity ω that turns its start rotation into its end rotation.
+  std::vector<Vec3> ref_start(bodies.size()), ref_velocity(bodies.size()), omega(bodies.size());
+  for (std::size_t k = 0; k < bodies.size(); ++k) {
+    if (specs[k].dynamic) continue;
+    const ObstacleState& ob = bodies[k];
+    const RigidPose end = kinematic_pose(specs[k], ob, t1);
+    ref_start[k] = ob.pose.apply(ob.reference);
+    ref_velocity[k] = (end.apply(ob.reference) - ref_start[k]) / dt;
+    const Eigen::AngleAxisd turn(Mat3(end.rotation * ob.pose.rotation.transpose()));
+    omega[k] = (turn.angle() / dt) * turn.axis();
+  }
   KinematicHolds out;
   for (std::size_t n = 0; n < N; ++n) {
     if (!std::isfinite(best[n])) continue;
     const std::size_t k = body[n];
-    const ObstacleState& ob = bodies[k];
-    // The surface's velocity at the node over the substep: the reference point's, plus the
-    // turn's ω × r.
-    const RigidPose end = kinematic_pose(specs[k], ob, t1);
-    const Vec3 ref_start = ob.pose.apply(ob.reference), ref_end = end.apply(ob.reference);
-    const Eigen::AngleAxisd turn(Mat3(end.rotation * ob.pose.rotation.transpose()));
-    const Vec3 omega = (turn.angle() / dt) * turn.axis();
+    // The surface's velocity at the node: the reference point's, plus ω × r.
     const Vec3 x = sheet.x.row(static_cast<Eigen::Index>(n)).transpose();
-    const Vec3 surface = (ref_end - ref_start) / dt + omega.cross(x - ref_start);
+    const Vec3 surface = ref_velocity[k] + omega[k].cross(x - ref_start[k]);
     // A node already leaving the surface is not resting on it (a held node's own speed along
     // the normal is zero to rounding, and rounding must not decide).
     const Vec3 v = sheet.v.row(static_cast<Eigen::Index>(n)).transpose();
